@@ -1,0 +1,33 @@
+//! Core types shared by every scree crate.
+//!
+//! - [`Real`], [`Vec3`], [`Vec4`]: the scalar and vector types of the CPU backend (f64). Every
+//!   other crate names only these aliases, so an f32 build is a change here.
+//! - [`Particles`]: the dense particle storage, one contiguous `#[repr(C)]` array per field, laid
+//!   out so that each array can be copied byte for byte into a GPU storage buffer.
+//! - [`Loads`]: per-particle force and torque accumulators written by the contact and wall sets.
+//! - [`StepSystems`], [`SampleSystems`], [`ScheduleBuilder`]: the step schedule and the record of
+//!   which systems a scene installed (printed by `scree schedule`).
+//! - [`ConfigError`]: the one error type of user input, naming key, value, allowed range and unit.
+
+mod clock;
+mod error;
+mod loads;
+mod particles;
+mod schedule;
+
+pub use clock::{Gravity, SimClock};
+pub use error::{ConfigError, ConfigResult};
+pub use loads::Loads;
+pub use particles::{ParticleInit, Particles, gather};
+pub use schedule::{SampleSystems, ScheduleBuilder, ScheduleManifest, StepSystems};
+
+/// Floating-point type of the CPU backend (f64). Units are SI wherever a value carries one.
+pub type Real = f64;
+/// Three-component vector of [`Real`] used in computations (m, m/s, N, …).
+pub type Vec3 = glam::DVec3;
+/// Four-component vector of [`Real`]: the storage type of per-particle arrays (xyz + one scalar),
+/// 32 bytes with no padding, so arrays of it mirror to GPU storage buffers as they are.
+pub type Vec4 = glam::DVec4;
+
+/// π as a [`Real`].
+pub const PI: Real = std::f64::consts::PI;
