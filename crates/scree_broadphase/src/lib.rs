@@ -1,0 +1,52 @@
+//! Neighbour search of scree: an O(N) cell list with a Verlet skin.
+//!
+//! Every step, [`update_neighbor_list`] checks whether some particle has moved more than half the
+//! skin since the last rebuild. Only then does it rebuild the [`NeighborList`]: positions on
+//! periodic axes are wrapped into the box, the particle storage is re-sorted in cell order every
+//! [`BroadphaseConfig::sort_every`] rebuilds for memory locality, particles are binned into
+//! cells of at least `2 · max radius + skin` (the cell count is capped at `8 N + 64` by
+//! enlarging cells, so a stray particle cannot blow up memory), and each particle's partners are
+//! gathered from the 27 surrounding cells in parallel with rayon. The list is a half list whose
+//! pairs are oriented by stable id, sorted by slot, and bitwise identical whatever the number of
+//! rayon threads. A transposed index, per-pair periodic image shifts and a map to the pairs of
+//! the previous list let the contact crates scatter forces and carry contact history across
+//! rebuilds and re-sorts.
+
+mod grid;
+mod list;
+mod settings;
+#[cfg(test)]
+mod tests;
+
+use bevy_ecs::prelude::*;
+use scree_core::{Particles, ScheduleBuilder, StepSystems};
+
+pub use list::{NO_PAIR, NeighborList};
+pub use settings::{
+    BroadphaseConfig, BroadphaseSettings, DEFAULT_SKIN_FRACTION, DEFAULT_SORT_EVERY, PeriodicBox,
+};
+
+/// The broadphase system: rebuilds the [`NeighborList`] when the skin check asks for it (see
+/// [`NeighborList::needs_rebuild`] and [`NeighborList::rebuild`]), else clears
+/// [`NeighborList::rebuilt`] and [`NeighborList::last_order`]. On a rebuild it may wrap and
+/// re-sort [`Particles`]; it takes them mutably only then.
+pub fn update_neighbor_list(
+    mut particles: ResMut<Particles>,
+    mut list: ResMut<NeighborList>,
+    settings: Res<BroadphaseConfig>,
+) {
+    if list.needs_rebuild(&particles) {
+        list.rebuild(&mut particles, &settings);
+    } else if list.rebuilt || list.last_order.is_some() {
+        list.rebuilt = false;
+        list.last_order = None;
+    }
+}
+
+/// Inserts `config` and an empty [`NeighborList`] into `world` and adds
+/// [`update_neighbor_list`] to [`StepSystems::Broadphase`]. The first run builds the list.
+pub fn install(builder: &mut ScheduleBuilder, world: &mut World, config: BroadphaseConfig) {
+    world.insert_resource(config);
+    world.insert_resource(NeighborList::default());
+    builder.add(StepSystems::Broadphase, update_neighbor_list);
+}

@@ -1,0 +1,364 @@
+//! The half pair list and its rebuild.
+
+use std::ops::Range;
+
+use bevy_ecs::prelude::Resource;
+use rayon::prelude::*;
+use scree_core::{Particles, Real, Vec3, Vec4, gather};
+
+use crate::BroadphaseConfig;
+use crate::grid::Grid;
+use crate::settings::CELL_MARGIN;
+
+/// Slots per rayon work item when building rows. Fixed, so that the work split (and hence the
+/// result) does not depend on the number of threads.
+const ROW_CHUNK: usize = 256;
+
+/// Marks "no such pair" in [`NeighborList::previous_pair`].
+pub const NO_PAIR: u32 = u32::MAX;
+
+/// Half list of candidate contact pairs, rebuilt with a Verlet skin.
+///
+/// A pair (i, j) of storage slots is listed when the centre distance was below
+/// `r_i + r_j + skin` at the last rebuild (minimum image on periodic axes). Each pair appears
+/// once, oriented so that `i` is the slot of the particle with the smaller stable id
+/// ([`Particles::id`]); this orientation survives re-sorting and is what contact history relies
+/// on. Pairs are sorted by `i` slot, then by `j` slot. Until the next rebuild the list is a
+/// superset of the touching pairs, as long as no particle moves more than half the skin.
+#[derive(Resource, Debug, Clone, Default, PartialEq)]
+pub struct NeighborList {
+    /// Slot of the first particle of each pair (the one with the smaller id).
+    pub i: Vec<u32>,
+    /// Slot of the second particle of each pair (the one with the larger id).
+    pub j: Vec<u32>,
+    /// Row offsets, length `n + 1`: the pairs whose `i` is slot `s` are
+    /// `row_start[s]..row_start[s + 1]`.
+    pub row_start: Vec<u32>,
+    /// Offsets of the transposed index, length `n + 1`: the pairs whose `j` is slot `s` are
+    /// `as_j_pairs[as_j_start[s]..as_j_start[s + 1]]`.
+    pub as_j_start: Vec<u32>,
+    /// Transposed index: pair indices grouped by their `j` slot, increasing within each group.
+    pub as_j_pairs: Vec<u32>,
+    /// Per pair, m: the periodic image displacement to add to `x_j`, so that
+    /// `x_i - (x_j + shift)` is the minimum-image separation. Constant until the next rebuild.
+    /// Empty when no axis is periodic.
+    pub shift: Vec<Vec3>,
+    /// Per pair: index of the same pair (same two stable ids) in the list before the latest
+    /// rebuild, or [`NO_PAIR`] when the pair is new. Refers to the latest rebuild, so it is only
+    /// meaningful on the step where [`NeighborList::rebuilt`] is true.
+    pub previous_pair: Vec<u32>,
+    /// True on the step where a rebuild happened.
+    pub rebuilt: bool,
+    /// The slot permutation applied to [`Particles`] by a re-sort on this step (new slot `k`
+    /// holds what old slot `order[k]` held), `None` on steps without one. Other per-particle
+    /// arrays must follow it with [`scree_core::gather`].
+    pub last_order: Option<Vec<u32>>,
+    /// Number of rebuilds so far.
+    pub rebuilds: u64,
+    /// Number of re-sorts so far.
+    pub sorts: u64,
+    /// Centres (m) and radii (m) at the last rebuild, per slot: the reference of the skin check.
+    reference: Vec<Vec4>,
+    /// Stable ids per slot at the last rebuild.
+    ids_at_build: Vec<u32>,
+    /// Skin of the last rebuild, m.
+    built_skin: Real,
+    /// Forces a rebuild on the next update.
+    stale: bool,
+}
+
+/// The rows of `ROW_CHUNK` consecutive slots.
+struct RowChunk {
+    count: Vec<u32>,
+    j: Vec<u32>,
+    shift: Vec<Vec3>,
+}
+
+impl NeighborList {
+    /// Number of pairs.
+    pub fn len(&self) -> usize {
+        self.i.len()
+    }
+
+    /// True when there is no pair.
+    pub fn is_empty(&self) -> bool {
+        self.i.is_empty()
+    }
+
+    /// Pair indices whose `i` is slot `s`.
+    pub fn row(&self, s: usize) -> Range<usize> {
+        self.row_start[s] as usize..self.row_start[s + 1] as usize
+    }
+
+    /// Pair indices whose `j` is slot `s`, increasing.
+    pub fn pairs_as_j(&self, s: usize) -> &[u32] {
+        &self.as_j_pairs[self.as_j_start[s] as usize..self.as_j_start[s + 1] as usize]
+    }
+
+    /// Periodic image displacement of pair `p`, m (zero when no axis is periodic).
+    pub fn shift_of(&self, p: usize) -> Vec3 {
+        self.shift.get(p).copied().unwrap_or(Vec3::ZERO)
+    }
+
+    /// Forces a rebuild on the next update (e.g. after particles were teleported or added).
+    pub fn invalidate(&mut self) {
+        self.stale = true;
+    }
+
+    /// True when the list must be rebuilt: on the first call, after [`NeighborList::invalidate`],
+    /// when the particle count or the slot order changed, or when some particle moved more than
+    /// half the skin (its radius growth counted as movement) since the last rebuild.
+    pub fn needs_rebuild(&self, particles: &Particles) -> bool {
+        if self.stale || self.rebuilds == 0 || particles.len() != self.reference.len() {
+            return true;
+        }
+        let half = 0.5 * self.built_skin;
+        particles
+            .position
+            .par_iter()
+            .zip(particles.id.par_iter())
+            .zip(self.reference.par_iter().zip(self.ids_at_build.par_iter()))
+            .any(|((p, id), (r, rid))| {
+                let moved = (p.truncate() - r.truncate()).length() + (p.w - r.w).max(0.0);
+                id != rid || moved > half
+            })
+    }
+
+    /// Rebuilds when [`NeighborList::needs_rebuild`] says so, else clears
+    /// [`NeighborList::rebuilt`] and [`NeighborList::last_order`]. Returns whether it rebuilt.
+    pub fn update(&mut self, particles: &mut Particles, config: &BroadphaseConfig) -> bool {
+        if self.needs_rebuild(particles) {
+            self.rebuild(particles, config);
+            true
+        } else {
+            self.rebuilt = false;
+            self.last_order = None;
+            false
+        }
+    }
+
+    /// Rebuilds the list now: wraps positions on periodic axes into `[lo, hi)`, re-sorts the
+    /// particles in cell order when due (every `config.sort_every` rebuilds, starting with the
+    /// first), bins them into cells of at least `2 · max radius + skin` and collects the pairs.
+    ///
+    /// # Panics
+    /// When a periodic axis holds fewer than 3 cells (message names `scene.periodic`), or when
+    /// the number of pairs does not fit in `u32`.
+    pub fn rebuild(&mut self, particles: &mut Particles, config: &BroadphaseConfig) {
+        let n = particles.len();
+        assert!(n < u32::MAX as usize, "too many particles for u32 slots");
+        let periodic = config.periodic;
+        if periodic.is_periodic() {
+            particles
+                .position
+                .par_iter_mut()
+                .for_each(|p| *p = periodic.wrap(p.truncate()).extend(p.w));
+        }
+
+        let cell_min = config.cell_size(particles.max_radius()) * (1.0 + CELL_MARGIN);
+        let grid = Grid::new(&particles.position, cell_min, &periodic, 8 * n + 64)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let mut cell_of: Vec<u32> = particles
+            .position
+            .par_iter()
+            .map(|p| grid.cell_of(p.truncate()) as u32)
+            .collect();
+
+        self.last_order = None;
+        if config.sort_every > 0 && self.rebuilds.is_multiple_of(u64::from(config.sort_every)) {
+            let id = &particles.id;
+            let mut order: Vec<u32> = (0..n as u32).collect();
+            // Keys are unique (ids are), so the unstable sort is deterministic.
+            order.par_sort_unstable_by_key(|&s| (cell_of[s as usize], id[s as usize]));
+            particles.permute(&order);
+            cell_of = gather(&cell_of, &order);
+            self.last_order = Some(order);
+            self.sorts += 1;
+        }
+
+        // Counting sort of the slots into cells; within a cell, slots increase.
+        let n_cells = grid.count();
+        let mut cell_start = vec![0u32; n_cells + 1];
+        for &c in &cell_of {
+            cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..n_cells {
+            cell_start[c + 1] += cell_start[c];
+        }
+        let mut cursor = cell_start[..n_cells].to_vec();
+        let mut cell_items = vec![0u32; n];
+        for (s, &c) in cell_of.iter().enumerate() {
+            cell_items[cursor[c as usize] as usize] = s as u32;
+            cursor[c as usize] += 1;
+        }
+
+        let chunks = build_rows(
+            particles,
+            &grid,
+            &cell_of,
+            &cell_start,
+            &cell_items,
+            config.skin,
+            periodic.is_periodic(),
+        );
+
+        let old_j = std::mem::take(&mut self.j);
+        let old_row_start = std::mem::take(&mut self.row_start);
+        let old_ids = std::mem::take(&mut self.ids_at_build);
+
+        let total: usize = chunks.iter().map(|c| c.j.len()).sum();
+        assert!(
+            total < u32::MAX as usize,
+            "too many neighbour pairs for u32 indices"
+        );
+        self.i.clear();
+        self.i.reserve(total);
+        self.j.reserve(total);
+        self.shift.clear();
+        self.row_start.reserve(n + 1);
+        self.row_start.push(0);
+        let mut s = 0u32;
+        for chunk in chunks {
+            for &count in &chunk.count {
+                self.i.extend(std::iter::repeat_n(s, count as usize));
+                self.row_start.push(self.i.len() as u32);
+                s += 1;
+            }
+            self.j.extend_from_slice(&chunk.j);
+            self.shift.extend_from_slice(&chunk.shift);
+        }
+
+        // Transposed index: counting sort of the pairs by j.
+        let mut as_j_start = vec![0u32; n + 1];
+        for &j in &self.j {
+            as_j_start[j as usize + 1] += 1;
+        }
+        for s in 0..n {
+            as_j_start[s + 1] += as_j_start[s];
+        }
+        let mut cursor = as_j_start[..n].to_vec();
+        let mut as_j_pairs = vec![0u32; total];
+        for (p, &j) in self.j.iter().enumerate() {
+            as_j_pairs[cursor[j as usize] as usize] = p as u32;
+            cursor[j as usize] += 1;
+        }
+        self.as_j_start = as_j_start;
+        self.as_j_pairs = as_j_pairs;
+
+        self.previous_pair = map_previous(
+            &self.i,
+            &self.j,
+            &particles.id,
+            &old_j,
+            &old_row_start,
+            &old_ids,
+        );
+
+        self.reference.clone_from(&particles.position);
+        self.ids_at_build.clone_from(&particles.id);
+        self.built_skin = config.skin;
+        self.stale = false;
+        self.rebuilt = true;
+        self.rebuilds += 1;
+    }
+}
+
+/// Collects the rows of all slots, `ROW_CHUNK` slots per rayon work item, each row sorted by `j`.
+fn build_rows(
+    particles: &Particles,
+    grid: &Grid,
+    cell_of: &[u32],
+    cell_start: &[u32],
+    cell_items: &[u32],
+    skin: Real,
+    periodic: bool,
+) -> Vec<RowChunk> {
+    let n = particles.len();
+    let pos = &particles.position;
+    let id = &particles.id;
+    (0..n.div_ceil(ROW_CHUNK))
+        .into_par_iter()
+        .map(|k| {
+            let slots = k * ROW_CHUNK..n.min((k + 1) * ROW_CHUNK);
+            let mut out = RowChunk {
+                count: Vec::with_capacity(slots.len()),
+                j: Vec::new(),
+                shift: Vec::new(),
+            };
+            let mut row: Vec<(u32, Vec3)> = Vec::new();
+            for s in slots {
+                row.clear();
+                let xi = pos[s].truncate();
+                let ri = pos[s].w;
+                let idi = id[s];
+                let c = grid.coords(cell_of[s] as usize);
+                let (sx, kx) = grid.stencil(0, c[0]);
+                let (sy, ky) = grid.stencil(1, c[1]);
+                let (sz, kz) = grid.stencil(2, c[2]);
+                for &(cz, dz) in &sz[..kz] {
+                    for &(cy, dy) in &sy[..ky] {
+                        for &(cx, dx) in &sx[..kx] {
+                            let cell = (cz * grid.n[1] + cy) * grid.n[0] + cx;
+                            let shift = Vec3::new(dx, dy, dz);
+                            let items = &cell_items
+                                [cell_start[cell] as usize..cell_start[cell + 1] as usize];
+                            for &j in items {
+                                let pj = pos[j as usize];
+                                if id[j as usize] <= idi {
+                                    continue;
+                                }
+                                let d = xi - (pj.truncate() + shift);
+                                let cut = ri + pj.w + skin;
+                                if d.length_squared() < cut * cut {
+                                    row.push((j, shift));
+                                }
+                            }
+                        }
+                    }
+                }
+                // Each j occurs at most once per row (the stencil cells are distinct).
+                row.sort_unstable_by_key(|e| e.0);
+                out.count.push(row.len() as u32);
+                out.j.extend(row.iter().map(|e| e.0));
+                if periodic {
+                    out.shift.extend(row.iter().map(|e| e.1));
+                }
+            }
+            out
+        })
+        .collect()
+}
+
+/// For every new pair, the index of the pair with the same two ids in the old list (given by its
+/// `j` slots, row offsets and slot ids), or [`NO_PAIR`].
+fn map_previous(
+    i: &[u32],
+    j: &[u32],
+    id: &[u32],
+    old_j: &[u32],
+    old_row_start: &[u32],
+    old_ids: &[u32],
+) -> Vec<u32> {
+    let max_id = old_ids.iter().copied().max().map_or(0, |m| m as usize + 1);
+    let mut old_slot_of_id = vec![NO_PAIR; max_id];
+    for (s, &d) in old_ids.iter().enumerate() {
+        old_slot_of_id[d as usize] = s as u32;
+    }
+    let old_slot = |d: u32| old_slot_of_id.get(d as usize).copied().unwrap_or(NO_PAIR);
+    i.par_iter()
+        .zip(j.par_iter())
+        .map(|(&a, &b)| {
+            let oa = old_slot(id[a as usize]);
+            let ob = old_slot(id[b as usize]);
+            if oa == NO_PAIR || ob == NO_PAIR {
+                return NO_PAIR;
+            }
+            let start = old_row_start[oa as usize] as usize;
+            let end = old_row_start[oa as usize + 1] as usize;
+            match old_j[start..end].binary_search(&ob) {
+                Ok(k) => (start + k) as u32,
+                Err(_) => NO_PAIR,
+            }
+        })
+        .collect()
+}
