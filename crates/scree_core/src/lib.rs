@@ -19,7 +19,9 @@ pub use clock::{Gravity, SimClock};
 pub use error::{ConfigError, ConfigResult};
 pub use loads::Loads;
 pub use particles::{ParticleInit, Particles, gather};
-pub use schedule::{SampleSystems, ScheduleBuilder, ScheduleManifest, StepSystems};
+pub use schedule::{
+    SampleSystems, ScheduleBuilder, ScheduleManifest, StepSystems, short_type_name,
+};
 
 /// Floating-point type of the CPU backend (f64). Units are SI wherever a value carries one.
 pub type Real = f64;

@@ -106,7 +106,7 @@ impl ScheduleBuilder {
     where
         S: IntoScheduleConfigs<ScheduleSystem, M>,
     {
-        let name = disqualified::ShortName(std::any::type_name::<S>()).to_string();
+        let name = short_type_name::<S>();
         let k = self.counts[set as usize];
         let configs: ScheduleConfigs<ScheduleSystem> =
             system.into_configs().in_set(set).in_set(Slot(set, k));
@@ -131,7 +131,13 @@ impl ScheduleBuilder {
     }
 }
 
+/// The type name of `T` without module paths (`compute_pair_forces<ZhouKernel>`): how systems
+/// are named in the [`ScheduleManifest`].
+pub fn short_type_name<T>() -> String {
+    disqualified::ShortName(std::any::type_name::<T>()).to_string()
+}
+
 /// Run condition of the sample set: true on steps that are multiples of the output interval.
 fn sample_due(clock: Res<crate::SimClock>, sampling: Option<Res<SampleSystems>>) -> bool {
-    sampling.is_some_and(|s| s.every_steps > 0 && clock.step % s.every_steps == 0)
+    sampling.is_some_and(|s| s.every_steps > 0 && clock.step.is_multiple_of(s.every_steps))
 }

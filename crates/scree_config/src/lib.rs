@@ -1,0 +1,179 @@
+//! The scene file.
+//!
+//! A scene is one TOML file ([`SceneConfig`]): `seed`, `[scene]` (its `type` picks a registered
+//! [`Scene`] kind), `[particles]`, `[contact]` (its `model` picks a registered contact law),
+//! `[time]`, `[broadphase]`, optional extra `[[walls]]`, `[output]`. Every table denies unknown
+//! keys. [`load`] reads a file, applies `--set key.path=value` overrides to the TOML tree
+//! before it is checked (so an override is checked exactly like the file), reports an unknown
+//! scene type or contact model with the registered names and the closest one, and validates
+//! every value with a message that names the key, the value, the allowed range and the unit.
+
+mod overrides;
+mod scene;
+
+use std::path::Path;
+
+use scree_broadphase::BroadphaseSettings;
+use scree_contact::{ContactLaw, registered_laws};
+use scree_core::{ConfigError, ConfigResult, Real};
+use scree_walls::Wall;
+use serde::{Deserialize, Serialize};
+
+pub use overrides::apply_override;
+pub use scene::{Scene, SceneRegistration, SceneSetup, registered_scenes};
+
+/// A whole scene file.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneConfig {
+    /// Seed of every random choice (placement, size draws); same seed, same run.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+    /// What to simulate; `type` picks the scene kind.
+    pub scene: Box<dyn Scene>,
+    /// The particles.
+    pub particles: ParticlesConfig,
+    /// The contact law; `model` picks it.
+    pub contact: Box<dyn ContactLaw>,
+    /// Time stepping.
+    #[serde(default)]
+    pub time: TimeConfig,
+    /// Neighbour search.
+    #[serde(default)]
+    pub broadphase: BroadphaseSettings,
+    /// Walls added to the scene's own.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub walls: Vec<Wall>,
+}
+
+fn default_seed() -> u64 {
+    1
+}
+
+/// `[particles]`: the granular material.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticlesConfig {
+    /// Sphere diameter, m.
+    pub diameter: Real,
+    /// Material density, kg/m³.
+    pub density: Real,
+}
+
+impl ParticlesConfig {
+    /// Checks sizes and density.
+    pub fn validate(&self) -> ConfigResult<()> {
+        ConfigError::check_positive("particles.diameter", self.diameter, "m")?;
+        ConfigError::check_positive("particles.density", self.density, "kg/m^3")?;
+        Ok(())
+    }
+
+    /// Mass of one sphere, kg.
+    pub fn mass(&self) -> Real {
+        self.density * scree_core::PI / 6.0 * self.diameter.powi(3)
+    }
+}
+
+/// `[time]`: the time step.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeConfig {
+    /// Time step, s; when absent the scene picks a stated fraction of the collision time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt: Option<Real>,
+}
+
+impl SceneConfig {
+    /// Parses TOML text, applies `overrides` (`key.path=value`) and validates everything.
+    /// Returns the config and the warnings (values accepted but unusual).
+    pub fn from_toml(text: &str, overrides: &[String]) -> ConfigResult<(Self, Vec<String>)> {
+        let mut table: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))?;
+        for o in overrides {
+            apply_override(&mut table, o)?;
+        }
+        check_registered_name(&table, "scene", "type", "scene type", &scene_names())?;
+        let laws: Vec<&str> = registered_laws().iter().map(|l| l.name).collect();
+        check_registered_name(&table, "contact", "model", "contact model", &laws)?;
+        let config: SceneConfig = serde_path_to_error::deserialize(toml::Value::Table(table))
+            .map_err(|e| {
+                let path = e.path().to_string();
+                let inner = e.into_inner().to_string();
+                ConfigError::Parse(if path == "." {
+                    inner
+                } else {
+                    format!("{path}: {inner}")
+                })
+            })?;
+        let warnings = config.validate()?;
+        Ok((config, warnings))
+    }
+
+    /// Checks every table; returns the warnings.
+    pub fn validate(&self) -> ConfigResult<Vec<String>> {
+        self.particles.validate()?;
+        if let Some(dt) = self.time.dt {
+            ConfigError::check_positive("time.dt", dt, "s")?;
+        }
+        self.broadphase.validate()?;
+        for (k, w) in self.walls.iter().enumerate() {
+            w.clone().validated(&format!("walls[{k}]"))?;
+        }
+        let mut warnings = self.contact.validate()?;
+        warnings.extend(self.scene.validate(self)?);
+        Ok(warnings)
+    }
+
+    /// The config as TOML text (the resolved config written next to results).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_else(|e| format!("# not serialisable: {e}"))
+    }
+
+    /// Name of the scene kind (`[scene] type`).
+    pub fn scene_type(&self) -> &'static str {
+        self.scene.typetag_name()
+    }
+
+    /// Name of the contact model (`[contact] model`).
+    pub fn contact_model(&self) -> &'static str {
+        self.contact.typetag_name()
+    }
+}
+
+/// Reads and checks a scene file, with `--set` overrides.
+pub fn load(path: &Path, overrides: &[String]) -> ConfigResult<(SceneConfig, Vec<String>)> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| ConfigError::Parse(format!("cannot read {}: {e}", path.display())))?;
+    SceneConfig::from_toml(&text, overrides).map_err(|e| match e {
+        ConfigError::Parse(m) => ConfigError::Parse(format!("{}: {m}", path.display())),
+        other => other,
+    })
+}
+
+fn scene_names() -> Vec<&'static str> {
+    registered_scenes().iter().map(|s| s.name).collect()
+}
+
+/// Fails with the registered names when `[table] key` names nothing registered.
+fn check_registered_name(
+    table: &toml::Table,
+    section: &str,
+    key: &str,
+    what: &str,
+    names: &[&str],
+) -> ConfigResult<()> {
+    let value = table.get(section).and_then(|t| t.get(key));
+    match value {
+        None => Err(ConfigError::Invalid {
+            key: format!("{section}.{key}"),
+            message: format!("missing; one of: {}", names.join(", ")),
+        }),
+        Some(toml::Value::String(name)) if names.contains(&name.as_str()) => Ok(()),
+        Some(toml::Value::String(name)) => Err(ConfigError::unknown_name(what, name, names)),
+        Some(other) => Err(ConfigError::Invalid {
+            key: format!("{section}.{key}"),
+            message: format!("must be a string naming the {what}, got {other}"),
+        }),
+    }
+}

@@ -1,0 +1,62 @@
+use std::any::Any;
+use std::fmt;
+
+use scree_broadphase::PeriodicBox;
+use scree_core::{ConfigResult, Particles, Real, Vec3};
+use scree_walls::Wall;
+
+use crate::SceneConfig;
+
+/// A kind of scene: the `[scene]` table, chosen by its `type` key.
+///
+/// Implement it on a `#[serde(deny_unknown_fields)]` struct with
+/// `#[typetag::serde(name = "your_scene")]` and register a [`SceneRegistration`] of the same name.
+#[typetag::serde(tag = "type")]
+pub trait Scene: fmt::Debug + Send + Sync + Any {
+    /// Checks the scene's keys against the rest of the config; returns warnings.
+    fn validate(&self, config: &SceneConfig) -> ConfigResult<Vec<String>>;
+
+    /// Builds the initial state: particles, walls, gravity and periodic axes.
+    fn setup(&self, config: &SceneConfig) -> ConfigResult<SceneSetup>;
+
+    /// The largest relative speed at which particles are expected to meet, m/s: sets the Hertz
+    /// collision time that the time step must resolve.
+    fn impact_speed(&self, config: &SceneConfig) -> Real;
+
+    /// Time step used when `[time] dt` is absent, s.
+    fn default_dt(&self, config: &SceneConfig) -> Real;
+
+    /// The scene as `Any`, for commands that run one kind only (e.g. `scree impact`).
+    fn as_any(&self) -> &dyn Any;
+}
+
+/// Initial state of a scene.
+#[derive(Debug, Clone, Default)]
+pub struct SceneSetup {
+    /// The particles, with their initial velocities.
+    pub particles: Particles,
+    /// The walls (validated).
+    pub walls: Vec<Wall>,
+    /// Gravitational acceleration, m/s².
+    pub gravity: Vec3,
+    /// Periodic axes.
+    pub periodic: PeriodicBox,
+}
+
+/// One entry of the scene registry, submitted by each scene kind with `inventory::submit!`.
+#[derive(Debug)]
+pub struct SceneRegistration {
+    /// The `type` name, snake_case, identical to the typetag name.
+    pub name: &'static str,
+    /// One line on what the scene is.
+    pub summary: &'static str,
+}
+
+inventory::collect!(SceneRegistration);
+
+/// Every registered scene kind, sorted by name.
+pub fn registered_scenes() -> Vec<&'static SceneRegistration> {
+    let mut scenes: Vec<_> = inventory::iter::<SceneRegistration>.into_iter().collect();
+    scenes.sort_by_key(|s| s.name);
+    scenes
+}

@@ -1,0 +1,86 @@
+use scree_core::{Real, Vec3};
+
+/// Geometry and kinematics of one contact, as seen from body i (a particle) against body j
+/// (another particle, or a wall of infinite radius and mass).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactPoint {
+    /// Unit normal pointing from j towards i.
+    pub normal: Vec3,
+    /// Normal overlap δn, m (> 0 while touching).
+    pub overlap: Real,
+    /// Velocity of i's contact point relative to j's, m/s:
+    /// (v_i − v_j) − (R_i ω_i + R_j ω_j) × n, with the wall's material velocity for a wall.
+    pub velocity: Vec3,
+    /// Effective radius R̄ = R_i R_j / (R_i + R_j), m (R_i for a wall).
+    pub effective_radius: Real,
+    /// Effective mass m* = m_i m_j / (m_i + m_j), kg (m_i for a wall).
+    pub effective_mass: Real,
+}
+
+impl ContactPoint {
+    /// Normal component of the relative velocity, m/s (negative while approaching).
+    #[inline]
+    pub fn normal_velocity(&self) -> Real {
+        self.velocity.dot(self.normal)
+    }
+
+    /// Tangential (slip) part of the relative contact-point velocity, m/s.
+    #[inline]
+    pub fn slip_velocity(&self) -> Vec3 {
+        self.velocity - self.normal_velocity() * self.normal
+    }
+}
+
+/// What a kernel returns for one contact.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ContactForce {
+    /// Normal force along the normal (from j to i), N; positive pushes i away from j.
+    pub normal: Real,
+    /// Tangential force on i at the contact point, N (perpendicular to the normal).
+    pub tangential: Vec3,
+}
+
+/// The per-contact force of a law: a plain `Copy` struct of mixed parameters and a pure function.
+///
+/// This is what runs inside the contact loop, once per touching pair per step, so it must not
+/// allocate, lock or call through a vtable. The engine owns the geometry (normals, overlaps,
+/// relative velocities, torques, rolling resistance); the kernel owns only the force law.
+///
+/// # History
+///
+/// [`PairKernel::History`] is the per-contact state the law keeps (e.g. the tangential
+/// displacement). The engine stores one per candidate pair, carries it across neighbour-list
+/// rebuilds and particle re-sorting (keyed by stable particle ids, the pair always oriented from
+/// the smaller id to the larger, so it never needs swapping), and resets it to
+/// `Default::default()` when the contact opens. A law without history uses `()`, which costs no
+/// memory and removes the history carriers from the schedule.
+///
+/// # Example
+///
+/// ```
+/// use scree_contact::{ContactForce, ContactPoint, PairKernel};
+/// use scree_core::Real;
+///
+/// /// Frictionless linear spring, k in N/m.
+/// #[derive(Clone, Copy)]
+/// struct Spring { k: Real }
+///
+/// impl PairKernel for Spring {
+///     type History = ();
+///     const HAS_TANGENTIAL: bool = false;
+///     fn force(&self, c: &ContactPoint, _: &mut (), _dt: Real) -> ContactForce {
+///         ContactForce { normal: self.k * c.overlap, ..Default::default() }
+///     }
+/// }
+/// ```
+pub trait PairKernel: Copy + Send + Sync + 'static {
+    /// Per-contact state, reset to `Default` when the contact opens.
+    type History: Copy + Default + Send + Sync + std::fmt::Debug + 'static;
+
+    /// False when the law never produces a tangential force: the engine then computes no
+    /// contact torques at all.
+    const HAS_TANGENTIAL: bool;
+
+    /// Force of one touching contact (`c.overlap > 0`); `dt` is the time step, s.
+    fn force(&self, c: &ContactPoint, history: &mut Self::History, dt: Real) -> ContactForce;
+}

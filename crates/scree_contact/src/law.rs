@@ -1,0 +1,174 @@
+use std::fmt;
+
+use bevy_ecs::prelude::World;
+use scree_core::{ConfigResult, Real, ScheduleBuilder, StepSystems};
+
+use crate::kernel::{ContactForce, ContactPoint, PairKernel};
+use crate::systems::{
+    Kernels, PairHistory, PairLoads, WallHistory, carry_pair_history, compute_pair_forces,
+    compute_wall_forces, gather_pair_loads, permute_wall_history,
+};
+
+/// A contact law's configuration: the `[contact]` table of a scene, chosen by its `model` key.
+///
+/// Implement it on a `#[serde(deny_unknown_fields)]` struct with
+/// `#[typetag::serde(name = "your_law")]`, and register a [`LawRegistration`] with the same name.
+/// The engine calls [`ContactLaw::validate`] when the config is loaded and [`ContactLaw::build`]
+/// when the scene's schedule is assembled.
+#[typetag::serde(tag = "model")]
+pub trait ContactLaw: fmt::Debug + Send + Sync {
+    /// Checks every parameter; an error names the key, the value, the allowed range and the
+    /// unit. Returns warnings for values that are accepted but unusual.
+    fn validate(&self) -> ConfigResult<Vec<String>>;
+
+    /// Sliding (Coulomb) friction coefficient μ, dimensionless; 0 means frictionless, and the
+    /// law then keeps no tangential history.
+    fn sliding_friction(&self) -> Real;
+
+    /// Rolling friction coefficient μr, dimensionless: a torque −μr·R_i·|F_n|·ω̂_i on each
+    /// particle per contact. 0 removes the rolling code from the schedule.
+    fn rolling_friction(&self) -> Real;
+
+    /// Duration of a normal collision, s, for a pair of effective mass `effective_mass` (kg) and
+    /// effective radius `effective_radius` (m) meeting at `speed` (m/s). Used for the default time
+    /// step and by `scree check`.
+    fn collision_time(&self, effective_mass: Real, effective_radius: Real, speed: Real) -> Real;
+
+    /// Young's modulus (Pa) and Poisson's ratio of the particle material, for laws that have
+    /// them (the Rayleigh time needs both); `None` for purely phenomenological laws.
+    fn elastic_properties(&self) -> Option<(Real, Real)>;
+
+    /// Mixes the parameters once and returns the kernels ready to install.
+    fn build(&self) -> ConfigResult<Box<dyn InstalledLaw>>;
+}
+
+/// One entry of the law registry, submitted by each plugin with [`inventory::submit!`].
+#[derive(Debug)]
+pub struct LawRegistration {
+    /// The `model` name, snake_case, identical to the typetag name.
+    pub name: &'static str,
+    /// One line on what the law is.
+    pub summary: &'static str,
+    /// A complete `[contact]` table in TOML that deserializes to the law.
+    pub example: &'static str,
+}
+
+inventory::collect!(LawRegistration);
+
+/// Every registered law, sorted by name (inventory's own order is unspecified).
+pub fn registered_laws() -> Vec<&'static LawRegistration> {
+    let mut laws: Vec<_> = inventory::iter::<LawRegistration>.into_iter().collect();
+    laws.sort_by_key(|l| l.name);
+    laws
+}
+
+/// What the scene contains, which decides which systems a law installs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SceneNeeds {
+    /// Number of walls; 0 installs no wall system.
+    pub walls: usize,
+}
+
+/// A built law, ready to add its systems to the schedule.
+pub trait InstalledLaw: Send + Sync {
+    /// Inserts the law's resources and adds its monomorphised systems.
+    fn install(
+        self: Box<Self>,
+        builder: &mut ScheduleBuilder,
+        world: &mut World,
+        needs: SceneNeeds,
+    );
+
+    /// A probe evaluating the particle–particle kernel with its own history (tests and tools;
+    /// not the hot path).
+    fn pair_probe(&self) -> Box<dyn ContactProbe>;
+
+    /// A probe evaluating the particle–wall kernel with its own history.
+    fn wall_probe(&self) -> Box<dyn ContactProbe>;
+}
+
+/// Evaluates a law's kernel on one contact at a time, keeping that contact's history.
+pub trait ContactProbe {
+    /// Force of the contact for this step; `dt` in s.
+    fn force(&mut self, c: &ContactPoint, dt: Real) -> ContactForce;
+    /// Forgets the history (the contact opened).
+    fn reset(&mut self);
+}
+
+struct Probe<K: PairKernel> {
+    kernel: K,
+    history: K::History,
+}
+
+impl<K: PairKernel> ContactProbe for Probe<K> {
+    fn force(&mut self, c: &ContactPoint, dt: Real) -> ContactForce {
+        self.kernel.force(c, &mut self.history, dt)
+    }
+    fn reset(&mut self) {
+        self.history = K::History::default();
+    }
+}
+
+/// The kernels of a built law: what [`ContactLaw::build`] returns for a kernel type `K`.
+#[derive(Debug, Clone, Copy)]
+pub struct LawBundle<K: PairKernel> {
+    /// Kernel of particle–particle contacts.
+    pub pair: K,
+    /// Kernel of particle–wall contacts (wall: infinite radius and mass).
+    pub wall: K,
+    /// Rolling friction coefficient μr, dimensionless (0: no rolling code).
+    pub rolling_friction: Real,
+}
+
+impl<K: PairKernel> InstalledLaw for LawBundle<K> {
+    fn install(
+        self: Box<Self>,
+        builder: &mut ScheduleBuilder,
+        world: &mut World,
+        needs: SceneNeeds,
+    ) {
+        let keeps_history = std::mem::size_of::<K::History>() > 0;
+        let rolling = self.rolling_friction > 0.0;
+        world.insert_resource(Kernels::<K> {
+            pair: self.pair,
+            wall: self.wall,
+            rolling_friction: self.rolling_friction,
+        });
+        world.insert_resource(PairLoads::default());
+        world.insert_resource(PairHistory::<K>::default());
+        if keeps_history {
+            builder.add(StepSystems::Broadphase, carry_pair_history::<K>);
+        }
+        builder.add(StepSystems::Contact, compute_pair_forces::<K>);
+        if rolling {
+            builder.add(StepSystems::Contact, gather_pair_loads::<K, true>);
+        } else {
+            builder.add(StepSystems::Contact, gather_pair_loads::<K, false>);
+        }
+        if needs.walls > 0 {
+            world.insert_resource(WallHistory::<K>::default());
+            if keeps_history {
+                builder.add(StepSystems::Broadphase, permute_wall_history::<K>);
+            }
+            if rolling {
+                builder.add(StepSystems::Wall, compute_wall_forces::<K, true>);
+            } else {
+                builder.add(StepSystems::Wall, compute_wall_forces::<K, false>);
+            }
+        }
+    }
+
+    fn pair_probe(&self) -> Box<dyn ContactProbe> {
+        Box::new(Probe {
+            kernel: self.pair,
+            history: K::History::default(),
+        })
+    }
+
+    fn wall_probe(&self) -> Box<dyn ContactProbe> {
+        Box::new(Probe {
+            kernel: self.wall,
+            history: K::History::default(),
+        })
+    }
+}

@@ -1,0 +1,30 @@
+//! The contact stage: how a contact law plugs into scree, and the systems that run it.
+//!
+//! A contact law is two things:
+//!
+//! 1. A **config type** implementing [`ContactLaw`], a `#[typetag::serde]` trait object chosen at
+//!    run time by the `[contact] model = "..."` key. It validates its parameters, says whether the
+//!    scene needs tangential and rolling parts, and [`ContactLaw::build`]s a [`LawBundle`].
+//! 2. A **kernel type** implementing [`PairKernel`]: a plain `Copy` struct of mixed parameters
+//!    with one pure function, [`PairKernel::force`], from a [`ContactPoint`] and the contact's
+//!    history to a [`ContactForce`].
+//!
+//! [`LawBundle::install`] adds *monomorphised* systems for the kernel type to the step schedule
+//! ([`compute_pair_forces`], [`gather_pair_loads`], [`compute_wall_forces`], and the history
+//! carriers), so the per-contact loop calls the kernel directly, never through a vtable. A law
+//! registers itself with [`inventory::submit!`] of a [`LawRegistration`], which drives
+//! `scree laws`, the "did you mean" message for a misspelt model, and the conformance tests that
+//! run for every registered law. See `docs/adding-a-contact-law.md`.
+
+mod kernel;
+mod law;
+mod systems;
+
+pub use kernel::{ContactForce, ContactPoint, PairKernel};
+pub use law::{
+    ContactLaw, ContactProbe, InstalledLaw, LawBundle, LawRegistration, SceneNeeds, registered_laws,
+};
+pub use systems::{
+    PairHistory, PairLoads, WallHistory, carry_pair_history, compute_pair_forces,
+    compute_wall_forces, gather_pair_loads, permute_wall_history,
+};

@@ -1,0 +1,310 @@
+//! The monomorphised systems of the contact and wall sets.
+//!
+//! Particle–particle contacts are computed per candidate pair in parallel into [`PairLoads`],
+//! then gathered per particle in a fixed order ([`gather_pair_loads`]): no atomics and no
+//! order-dependent sums, so results are bitwise identical whatever the thread count.
+
+use bevy_ecs::prelude::*;
+use rayon::prelude::*;
+use scree_broadphase::NeighborList;
+use scree_core::{Loads, Particles, Real, SimClock, Vec3, Vec4};
+use scree_walls::Walls;
+
+use crate::kernel::{ContactPoint, PairKernel};
+
+/// Pairs per rayon task: large enough that scheduling costs nothing next to the contact work.
+const PAIRS_PER_TASK: usize = 2048;
+/// Particles per rayon task in the gather and wall loops.
+const PARTICLES_PER_TASK: usize = 1024;
+
+/// The kernels of the installed law.
+#[derive(Resource, Debug, Clone, Copy)]
+pub struct Kernels<K: PairKernel> {
+    /// Kernel of particle–particle contacts.
+    pub pair: K,
+    /// Kernel of particle–wall contacts.
+    pub wall: K,
+    /// Rolling friction coefficient μr, dimensionless.
+    pub rolling_friction: Real,
+}
+
+/// Contact history of every candidate pair, parallel to the [`NeighborList`]'s pairs.
+#[derive(Resource, Debug, Clone)]
+pub struct PairHistory<K: PairKernel> {
+    /// One entry per candidate pair; `Default` while the pair does not touch.
+    pub history: Vec<K::History>,
+}
+
+impl<K: PairKernel> Default for PairHistory<K> {
+    fn default() -> Self {
+        Self {
+            history: Vec::new(),
+        }
+    }
+}
+
+/// Contact history of every particle–wall couple: entry `slot · walls + wall`.
+#[derive(Resource, Debug, Clone)]
+pub struct WallHistory<K: PairKernel> {
+    /// One entry per particle slot and wall.
+    pub history: Vec<K::History>,
+}
+
+impl<K: PairKernel> Default for WallHistory<K> {
+    fn default() -> Self {
+        Self {
+            history: Vec::new(),
+        }
+    }
+}
+
+/// Per-pair results of the contact loop, parallel to the [`NeighborList`]'s pairs.
+#[derive(Resource, Debug, Clone, Default)]
+pub struct PairLoads {
+    /// Force on particle i, N (xyz); w = |normal force|, N.
+    pub force: Vec<Vec4>,
+    /// F_t × n, N (xyz), and half the overlap δn/2, m (w): the torque on i is (R_i − δn/2)
+    /// times it, and so is the torque on j with R_j. Empty for laws without tangential force.
+    pub torque_arm: Vec<Vec4>,
+}
+
+/// Carries each pair's history over a neighbour-list rebuild (matched by stable ids).
+pub fn carry_pair_history<K: PairKernel>(
+    list: Res<NeighborList>,
+    mut history: ResMut<PairHistory<K>>,
+) {
+    if !list.rebuilt && history.history.len() == list.i.len() {
+        return;
+    }
+    let old = std::mem::take(&mut history.history);
+    history.history = list
+        .previous_pair
+        .iter()
+        .map(|&p| old.get(p as usize).copied().unwrap_or_default())
+        .collect();
+}
+
+/// Applies the broadphase's latest re-sort to the particle–wall history.
+pub fn permute_wall_history<K: PairKernel>(
+    list: Res<NeighborList>,
+    walls: Res<Walls>,
+    mut history: ResMut<WallHistory<K>>,
+) {
+    let Some(order) = &list.last_order else {
+        return;
+    };
+    let w = walls.walls.len();
+    if history.history.len() != order.len() * w {
+        return;
+    }
+    let old = std::mem::take(&mut history.history);
+    history.history = order
+        .iter()
+        .flat_map(|&o| old[o as usize * w..(o as usize + 1) * w].iter().copied())
+        .collect();
+}
+
+/// Computes the force of every candidate pair with the law's kernel, in parallel over pairs.
+pub fn compute_pair_forces<K: PairKernel>(
+    particles: Res<Particles>,
+    list: Res<NeighborList>,
+    kernels: Res<Kernels<K>>,
+    clock: Res<SimClock>,
+    mut history: ResMut<PairHistory<K>>,
+    mut out: ResMut<PairLoads>,
+) {
+    let n = list.i.len();
+    history.history.resize(n, K::History::default());
+    out.force.resize(n, Vec4::ZERO);
+    let (kernel, dt) = (kernels.pair, clock.dt);
+    let p = &*particles;
+    let l = &*list;
+    let PairLoads { force, torque_arm } = &mut *out;
+    if K::HAS_TANGENTIAL {
+        torque_arm.resize(n, Vec4::ZERO);
+        force
+            .par_iter_mut()
+            .zip(torque_arm.par_iter_mut())
+            .zip(history.history.par_iter_mut())
+            .with_min_len(PAIRS_PER_TASK)
+            .enumerate()
+            .for_each(|(k, ((f, t), h))| {
+                let (fk, tk) = pair_force(&kernel, p, l, k, h, dt);
+                *f = fk;
+                *t = tk;
+            });
+    } else {
+        force
+            .par_iter_mut()
+            .zip(history.history.par_iter_mut())
+            .with_min_len(PAIRS_PER_TASK)
+            .enumerate()
+            .for_each(|(k, (f, h))| *f = pair_force(&kernel, p, l, k, h, dt).0);
+    }
+}
+
+/// Force of pair `k` on its particle i (w = |F_n|) and its F_t × n (w = δn/2, m).
+///
+/// The contact point is the middle of the overlap, at R − δn/2 from each centre: the lever arms
+/// then add up to the centre distance, so a touching pair in rigid rotation has zero slip.
+#[inline(always)]
+fn pair_force<K: PairKernel>(
+    kernel: &K,
+    p: &Particles,
+    list: &NeighborList,
+    k: usize,
+    history: &mut K::History,
+    dt: Real,
+) -> (Vec4, Vec4) {
+    let (a, b) = (list.i[k] as usize, list.j[k] as usize);
+    let (pa, pb) = (p.position[a], p.position[b]);
+    let mut d = pa.truncate() - pb.truncate();
+    if let Some(s) = list.shift.get(k) {
+        d -= *s;
+    }
+    let (ra, rb) = (pa.w, pb.w);
+    let reach = ra + rb;
+    let dist2 = d.length_squared();
+    if dist2 >= reach * reach {
+        *history = K::History::default();
+        return (Vec4::ZERO, Vec4::ZERO);
+    }
+    let dist = dist2.sqrt();
+    let normal = d / dist;
+    let overlap = reach - dist;
+    let half = 0.5 * overlap;
+    let (va, vb) = (p.velocity[a], p.velocity[b]);
+    let mut velocity = va.truncate() - vb.truncate();
+    if K::HAS_TANGENTIAL {
+        let spin = (ra - half) * p.angular_velocity[a].truncate()
+            + (rb - half) * p.angular_velocity[b].truncate();
+        velocity -= spin.cross(normal);
+    }
+    // Inverse masses are stored: m* = 1 / (1/m_a + 1/m_b).
+    let contact = ContactPoint {
+        normal,
+        overlap,
+        velocity,
+        effective_radius: ra * rb / reach,
+        effective_mass: 1.0 / (va.w + vb.w),
+    };
+    let f = kernel.force(&contact, history, dt);
+    let total = f.normal * normal + f.tangential;
+    (
+        total.extend(f.normal.abs()),
+        f.tangential.cross(normal).extend(half),
+    )
+}
+
+/// Sums the pair results per particle into [`Loads`] (overwriting them), in a fixed order.
+pub fn gather_pair_loads<K: PairKernel, const ROLLING: bool>(
+    particles: Res<Particles>,
+    list: Res<NeighborList>,
+    pairs: Res<PairLoads>,
+    kernels: Res<Kernels<K>>,
+    mut loads: ResMut<Loads>,
+) {
+    let n = particles.len();
+    let Loads { force, torque } = &mut *loads;
+    force.resize(n, Vec4::ZERO);
+    torque.resize(n, Vec4::ZERO);
+    let mu_r = kernels.rolling_friction;
+    let l = &*list;
+    let pf = &pairs.force;
+    let pt = &pairs.torque_arm;
+    let pos = &particles.position;
+    force
+        .par_iter_mut()
+        .zip(torque.par_iter_mut())
+        .with_min_len(PARTICLES_PER_TASK)
+        .enumerate()
+        .for_each(|(s, (f, t))| {
+            let own = l.row_start[s] as usize..l.row_start[s + 1] as usize;
+            let other = &l.as_j_pairs[l.as_j_start[s] as usize..l.as_j_start[s + 1] as usize];
+            let mut sum = Vec4::ZERO;
+            for k in own.clone() {
+                sum += pf[k];
+            }
+            let mut normal_sum = sum.w;
+            let mut fsum = sum.truncate();
+            for &k in other {
+                let q = pf[k as usize];
+                fsum -= q.truncate();
+                normal_sum += q.w;
+            }
+            *f = fsum.extend(0.0);
+            let radius = pos[s].w;
+            let mut tsum = Vec3::ZERO;
+            if K::HAS_TANGENTIAL {
+                let lever = |q: Vec4| (radius - q.w) * q.truncate();
+                for k in own {
+                    tsum += lever(pt[k]);
+                }
+                for &k in other {
+                    tsum += lever(pt[k as usize]);
+                }
+            }
+            let rolling = if ROLLING {
+                mu_r * radius * normal_sum
+            } else {
+                0.0
+            };
+            *t = tsum.extend(rolling);
+        });
+}
+
+/// Adds the particle–wall contact forces to [`Loads`], in parallel over particles.
+pub fn compute_wall_forces<K: PairKernel, const ROLLING: bool>(
+    particles: Res<Particles>,
+    walls: Res<Walls>,
+    kernels: Res<Kernels<K>>,
+    clock: Res<SimClock>,
+    mut history: ResMut<WallHistory<K>>,
+    mut loads: ResMut<Loads>,
+) {
+    let nw = walls.walls.len();
+    let n = particles.len();
+    history.history.resize(n * nw, K::History::default());
+    let (kernel, mu_r, dt) = (kernels.wall, kernels.rolling_friction, clock.dt);
+    let p = &*particles;
+    let walls = &walls.walls;
+    let Loads { force, torque } = &mut *loads;
+    force
+        .par_iter_mut()
+        .zip(torque.par_iter_mut())
+        .zip(history.history.par_chunks_mut(nw))
+        .with_min_len(PARTICLES_PER_TASK)
+        .enumerate()
+        .for_each(|(s, ((f, t), hist))| {
+            let x = p.position[s].truncate();
+            let r = p.position[s].w;
+            let v = p.velocity[s];
+            for (wall, h) in walls.iter().zip(hist.iter_mut()) {
+                let Some(c) = wall.contact(x, r) else {
+                    *h = K::History::default();
+                    continue;
+                };
+                // Contact point in the middle of the overlap, at R − δn/2 from the centre.
+                let lever = r - 0.5 * c.overlap;
+                let mut velocity = v.truncate() - wall.velocity_at(x - lever * c.normal);
+                if K::HAS_TANGENTIAL {
+                    velocity -= lever * p.angular_velocity[s].truncate().cross(c.normal);
+                }
+                let contact = ContactPoint {
+                    normal: c.normal,
+                    overlap: c.overlap,
+                    velocity,
+                    effective_radius: r,
+                    effective_mass: 1.0 / v.w,
+                };
+                let cf = kernel.force(&contact, h, dt);
+                *f += (cf.normal * c.normal + cf.tangential).extend(0.0);
+                if K::HAS_TANGENTIAL {
+                    *t += (lever * cf.tangential.cross(c.normal)).extend(0.0);
+                }
+                if ROLLING {
+                    t.w += mu_r * r * cf.normal.abs();
+                }
+            }
+        });
+}

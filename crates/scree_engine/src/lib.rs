@@ -1,0 +1,184 @@
+//! Assembles a simulation from a scene file.
+//!
+//! [`Simulation::new`] asks the scene for its initial state, then builds the step schedule from
+//! what the scene needs: the broadphase; the contact law's monomorphised systems (which install
+//! no tangential history for a frictionless law, no rolling code for μr = 0, and no wall system
+//! for a scene without walls); wall motion only for walls whose surface moves; leap-frog
+//! translation, and rotation only for laws that make torques. [`Simulation::step`] runs the
+//! schedule once. The [`ScheduleManifest`] lists what was built (`scree schedule`).
+
+use bevy_ecs::prelude::*;
+use scree_broadphase::BroadphaseConfig;
+use scree_config::{SceneConfig, SceneSetup};
+use scree_contact::SceneNeeds;
+use scree_core::{
+    ConfigError, ConfigResult, Gravity, Loads, Particles, Real, SampleSystems, ScheduleBuilder,
+    ScheduleManifest, SimClock, StepSystems,
+};
+use scree_integrate::IntegrateNeeds;
+use scree_walls::{Walls, advance_walls};
+
+/// Fewest steps per collision that the time step may give (a stability bound).
+pub const MIN_STEPS_PER_COLLISION: Real = 10.0;
+
+/// A running simulation: the ECS world holding the state and the step schedule.
+pub struct Simulation {
+    /// All state, as bevy resources ([`Particles`], [`Loads`], [`SimClock`], [`Walls`], the
+    /// neighbour list, contact histories, samplers).
+    pub world: World,
+    schedule: Schedule,
+    manifest: ScheduleManifest,
+}
+
+/// The time step of a config: `[time] dt`, or the scene's default; checked against the
+/// stability bound of [`MIN_STEPS_PER_COLLISION`] steps per collision at the scene's impact speed.
+pub fn resolve_dt(config: &SceneConfig) -> ConfigResult<Real> {
+    let dt = config
+        .time
+        .dt
+        .unwrap_or_else(|| config.scene.default_dt(config));
+    let limit = collision_time(config) / MIN_STEPS_PER_COLLISION;
+    ConfigError::check_range("time.dt", dt, Some((0.0, true)), Some((limit, false)), "s")
+        .map_err(|e| match e {
+            ConfigError::OutOfRange { key, value, allowed, unit } => ConfigError::OutOfRange {
+                key,
+                value,
+                allowed: format!(
+                    "{allowed}, i.e. at least {MIN_STEPS_PER_COLLISION} steps per particle-particle collision at {:.3} m/s",
+                    config.scene.impact_speed(config)
+                ),
+                unit,
+            },
+            other => other,
+        })
+}
+
+/// Duration of a particle–particle collision of the configured spheres at the scene's impact
+/// speed, s.
+pub fn collision_time(config: &SceneConfig) -> Real {
+    let d = config.particles.diameter;
+    let m = config.particles.mass();
+    config
+        .contact
+        .collision_time(0.5 * m, 0.25 * d, config.scene.impact_speed(config))
+}
+
+impl Simulation {
+    /// Builds the scene's initial state and the schedule for it.
+    pub fn new(config: &SceneConfig) -> ConfigResult<Self> {
+        let setup = config.scene.setup(config)?;
+        Self::from_setup(config, setup)
+    }
+
+    /// Builds the schedule for an initial state made elsewhere (tests, restarts).
+    pub fn from_setup(config: &SceneConfig, setup: SceneSetup) -> ConfigResult<Self> {
+        let dt = resolve_dt(config)?;
+        let SceneSetup {
+            particles,
+            mut walls,
+            gravity,
+            periodic,
+        } = setup;
+        for (k, w) in config.walls.iter().enumerate() {
+            walls.push(w.clone().validated(&format!("walls[{k}]"))?);
+        }
+        let law = config.contact.build()?;
+        let broadphase =
+            BroadphaseConfig::resolve(&config.broadphase, periodic, particles.max_radius())?;
+
+        let mut world = World::new();
+        let mut builder = ScheduleBuilder::new();
+        world.insert_resource(SimClock::new(dt));
+        world.insert_resource(Loads::zeroed(particles.len()));
+        world.insert_resource(Gravity(gravity));
+        world.insert_resource(SampleSystems { every_steps: 0 });
+        world.insert_resource(particles);
+
+        scree_broadphase::install(&mut builder, &mut world, broadphase);
+        law.install(&mut builder, &mut world, SceneNeeds { walls: walls.len() });
+        if walls.iter().any(|w| w.geometry_moves()) {
+            builder.add(StepSystems::Wall, advance_walls);
+        }
+        world.insert_resource(Walls { walls });
+        let torques =
+            config.contact.sliding_friction() > 0.0 || config.contact.rolling_friction() > 0.0;
+        scree_integrate::install(
+            &mut builder,
+            IntegrateNeeds {
+                rotation: torques,
+                rolling: config.contact.rolling_friction() > 0.0,
+            },
+        );
+        builder.add(StepSystems::Integrate, advance_clock);
+        let (schedule, manifest) = builder.finish();
+        Ok(Self {
+            world,
+            schedule,
+            manifest,
+        })
+    }
+
+    /// Adds a system to the sample set (run every [`Simulation::set_sample_interval`] steps).
+    /// Call before the first step.
+    pub fn add_sampler<S, M>(&mut self, system: S)
+    where
+        S: IntoScheduleConfigs<bevy_ecs::system::ScheduleSystem, M>,
+    {
+        let name = scree_core::short_type_name::<S>();
+        self.schedule
+            .add_systems(system.in_set(StepSystems::Sample));
+        self.manifest.systems.push((StepSystems::Sample, name));
+    }
+
+    /// Runs the sample set every `steps` steps (0: never).
+    pub fn set_sample_interval(&mut self, steps: u64) {
+        self.world.resource_mut::<SampleSystems>().every_steps = steps;
+    }
+
+    /// Advances the simulation by one time step.
+    pub fn step(&mut self) {
+        self.schedule.run(&mut self.world);
+    }
+
+    /// Advances the simulation by `steps` time steps.
+    pub fn run(&mut self, steps: u64) {
+        for _ in 0..steps {
+            self.step();
+        }
+    }
+
+    /// The systems of the schedule, per set.
+    pub fn manifest(&self) -> &ScheduleManifest {
+        &self.manifest
+    }
+
+    /// The particles (slots may be re-sorted; use `id` for identity).
+    pub fn particles(&self) -> &Particles {
+        self.world.resource::<Particles>()
+    }
+
+    /// Mutable access to the particles (e.g. to set velocities before a run).
+    pub fn particles_mut(&mut self) -> Mut<'_, Particles> {
+        self.world.resource_mut::<Particles>()
+    }
+
+    /// The loads of the last step.
+    pub fn loads(&self) -> &Loads {
+        self.world.resource::<Loads>()
+    }
+
+    /// The clock.
+    pub fn clock(&self) -> SimClock {
+        *self.world.resource::<SimClock>()
+    }
+
+    /// The walls.
+    pub fn walls(&self) -> &Walls {
+        self.world.resource::<Walls>()
+    }
+}
+
+/// Last system of a step: advances the clock.
+fn advance_clock(mut clock: ResMut<SimClock>) {
+    clock.advance();
+}

@@ -1,0 +1,92 @@
+//! Leap-frog integration, the [`StepSystems::Integrate`] set.
+//!
+//! Velocities live at half steps: with the loads of step n (computed from x_n and v_{n−½}),
+//!
+//! v_{n+½} = v_{n−½} + Δt·(F_n/m + g),  x_{n+1} = x_n + Δt·v_{n+½},
+//!
+//! and likewise ω_{n+½} = ω_{n−½} + Δt·T_n/I for spheres (I = 2/5·m·R²; no orientation is kept,
+//! since a sphere's contact geometry does not depend on it). Rotation is integrated only when the
+//! law produces torques. The rolling-resistance torque (magnitude `Loads::torque.w`, acting
+//! against ω̂_{n−½}) is applied after the other torques and may at most bring the spin component
+//! along ω̂_{n−½} to zero: rolling friction never reverses a spin within a step, so there is no
+//! chatter as ω → 0.
+
+use bevy_ecs::prelude::*;
+use rayon::prelude::*;
+use scree_core::{Gravity, Loads, Particles, ScheduleBuilder, SimClock, StepSystems, Vec3};
+
+/// Particles per rayon task.
+const PARTICLES_PER_TASK: usize = 2048;
+
+/// Which integration systems a scene needs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct IntegrateNeeds {
+    /// The law produces contact torques (tangential forces or rolling friction).
+    pub rotation: bool,
+    /// Rolling friction is active.
+    pub rolling: bool,
+}
+
+/// Adds the integration systems the scene needs to [`StepSystems::Integrate`].
+pub fn install(builder: &mut ScheduleBuilder, needs: IntegrateNeeds) {
+    builder.add(StepSystems::Integrate, integrate_translation);
+    match (needs.rotation || needs.rolling, needs.rolling) {
+        (true, true) => builder.add(StepSystems::Integrate, integrate_rotation::<true>),
+        (true, false) => builder.add(StepSystems::Integrate, integrate_rotation::<false>),
+        _ => builder,
+    };
+}
+
+/// Kick and drift of the centres: v += Δt·(F/m + g), x += Δt·v.
+pub fn integrate_translation(
+    mut particles: ResMut<Particles>,
+    loads: Res<Loads>,
+    gravity: Option<Res<Gravity>>,
+    clock: Res<SimClock>,
+) {
+    let g = gravity.map_or(Vec3::ZERO, |g| g.0);
+    let dt = clock.dt;
+    let Particles {
+        position, velocity, ..
+    } = &mut *particles;
+    position
+        .par_iter_mut()
+        .zip(velocity.par_iter_mut())
+        .zip(loads.force.par_iter())
+        .with_min_len(PARTICLES_PER_TASK)
+        .for_each(|((x, v), f)| {
+            let inv_mass = v.w;
+            let vn = v.truncate() + dt * (f.truncate() * inv_mass + g);
+            *v = vn.extend(inv_mass);
+            *x = (x.truncate() + dt * vn).extend(x.w);
+        });
+}
+
+/// Kick of the spins: ω += Δt·T/I, then (with `ROLLING`) the rolling resistance, capped so that
+/// it never reverses the spin.
+pub fn integrate_rotation<const ROLLING: bool>(
+    mut particles: ResMut<Particles>,
+    loads: Res<Loads>,
+    clock: Res<SimClock>,
+) {
+    let dt = clock.dt;
+    particles
+        .angular_velocity
+        .par_iter_mut()
+        .zip(loads.torque.par_iter())
+        .with_min_len(PARTICLES_PER_TASK)
+        .for_each(|(w, t)| {
+            let inv_inertia = w.w;
+            let old = w.truncate();
+            let mut new = old + dt * inv_inertia * t.truncate();
+            if ROLLING && t.w > 0.0 {
+                let speed = old.length();
+                if speed > 0.0 {
+                    let axis = old / speed;
+                    let along = new.dot(axis);
+                    new -= (dt * inv_inertia * t.w).min(along.max(0.0)) * axis;
+                }
+            }
+            *w = new.extend(inv_inertia);
+        });
+}

@@ -1,0 +1,295 @@
+//! Walls: rigid bodies of infinite mass and radius that particles touch.
+//!
+//! A [`Wall`] is a [`WallShape`] (a plane, or the inner surface of a cylinder) with an optional
+//! [`WallMotion`]: a translation velocity and an angular velocity about an axis through a point.
+//! The contact stage asks a wall for the contact with a sphere ([`Wall::contact`]) and for the
+//! wall's velocity at the contact point ([`Wall::velocity_at`]), which enters the slip velocity
+//! and the tangential history. When some wall's motion changes its geometry (a translating plane,
+//! a plane tilting about an axis), the scene installs [`advance_walls`] in
+//! [`StepSystems::Wall`](scree_core::StepSystems); a drum spinning about its own axis, whose shell
+//! and end plates map onto themselves, needs none.
+
+use bevy_ecs::prelude::*;
+use scree_core::{ConfigError, ConfigResult, Real, SimClock, Vec3};
+use serde::{Deserialize, Serialize};
+
+/// Geometry of a wall, in its position at t = 0.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub enum WallShape {
+    /// An infinite plane; particles live on the side `normal` points to.
+    Plane {
+        /// A point of the plane, m.
+        point: Vec3,
+        /// Unit normal pointing into the particles' side (normalised on validation).
+        normal: Vec3,
+    },
+    /// The inner surface of an infinite circular cylinder; particles live inside.
+    Cylinder {
+        /// A point on the axis, m.
+        point: Vec3,
+        /// Direction of the axis (normalised on validation).
+        axis: Vec3,
+        /// Inner radius, m.
+        radius: Real,
+    },
+}
+
+/// Rigid motion of a wall: velocity of `center` plus rotation about an axis through it.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WallMotion {
+    /// Translation velocity, m/s.
+    pub velocity: Vec3,
+    /// Angular velocity, rad/s (direction = axis, right-handed).
+    pub angular_velocity: Vec3,
+    /// A point on the rotation axis at t = 0, m.
+    pub center: Vec3,
+}
+
+/// One wall of the scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Wall {
+    /// Name used in messages and outputs.
+    pub name: String,
+    /// Geometry at t = 0.
+    #[serde(flatten)]
+    pub shape: WallShape,
+    /// Motion; none by default.
+    #[serde(default)]
+    pub motion: WallMotion,
+}
+
+/// Contact between a sphere and a wall.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallContact {
+    /// Unit normal from the wall towards the sphere's centre.
+    pub normal: Vec3,
+    /// Overlap, m (> 0).
+    pub overlap: Real,
+}
+
+impl Wall {
+    /// Checks the geometry and normalises the direction vectors. `key` is the config path of the
+    /// wall, used in messages.
+    pub fn validated(mut self, key: &str) -> ConfigResult<Self> {
+        let unit = |v: Vec3, field: &str| -> ConfigResult<Vec3> {
+            let l = v.length();
+            if !(l.is_finite() && l > 0.0) {
+                return Err(ConfigError::Invalid {
+                    key: format!("{key}.{field}"),
+                    message: format!("must be a non-zero finite vector, got {v:?}"),
+                });
+            }
+            Ok(v / l)
+        };
+        self.shape = match self.shape {
+            WallShape::Plane { point, normal } => WallShape::Plane {
+                point,
+                normal: unit(normal, "normal")?,
+            },
+            WallShape::Cylinder {
+                point,
+                axis,
+                radius,
+            } => {
+                ConfigError::check_positive(&format!("{key}.radius"), radius, "m")?;
+                WallShape::Cylinder {
+                    point,
+                    axis: unit(axis, "axis")?,
+                    radius,
+                }
+            }
+        };
+        Ok(self)
+    }
+
+    /// True when the motion moves the surface itself, so [`advance_walls`] must update it.
+    pub fn geometry_moves(&self) -> bool {
+        let m = &self.motion;
+        if m.velocity != Vec3::ZERO {
+            return true;
+        }
+        if m.angular_velocity == Vec3::ZERO {
+            return false;
+        }
+        let w = m.angular_velocity.normalize();
+        match self.shape {
+            // A plane maps onto itself under a rotation about an axis along its normal.
+            WallShape::Plane { normal, .. } => w.cross(normal).length() > 1e-12,
+            // A cylinder maps onto itself under a rotation about its own axis.
+            WallShape::Cylinder { point, axis, .. } => {
+                w.cross(axis).length() > 1e-12 || (m.center - point).cross(axis).length() > 1e-12
+            }
+        }
+    }
+
+    /// The contact with a sphere of centre `x` (m) and radius `r` (m), if they overlap.
+    #[inline]
+    pub fn contact(&self, x: Vec3, r: Real) -> Option<WallContact> {
+        match self.shape {
+            WallShape::Plane { point, normal } => {
+                let gap = (x - point).dot(normal);
+                let overlap = r - gap;
+                (overlap > 0.0).then_some(WallContact { normal, overlap })
+            }
+            WallShape::Cylinder {
+                point,
+                axis,
+                radius,
+            } => {
+                let rel = x - point;
+                let radial = rel - rel.dot(axis) * axis;
+                let dist = radial.length();
+                let overlap = dist + r - radius;
+                if overlap <= 0.0 || dist == 0.0 {
+                    return None;
+                }
+                Some(WallContact {
+                    normal: -radial / dist,
+                    overlap,
+                })
+            }
+        }
+    }
+
+    /// Velocity of the wall's material at `point`, m/s.
+    #[inline]
+    pub fn velocity_at(&self, point: Vec3) -> Vec3 {
+        self.motion.velocity
+            + self
+                .motion
+                .angular_velocity
+                .cross(point - self.motion.center)
+    }
+
+    /// Moves the wall rigidly by one step of `dt` seconds.
+    pub fn advance(&mut self, dt: Real) {
+        let m = self.motion;
+        let rotation = glam::DQuat::from_scaled_axis(m.angular_velocity * dt);
+        let shift = m.velocity * dt;
+        let move_point = |p: Vec3| m.center + shift + rotation * (p - m.center);
+        self.shape = match self.shape {
+            WallShape::Plane { point, normal } => WallShape::Plane {
+                point: move_point(point),
+                normal: (rotation * normal).normalize(),
+            },
+            WallShape::Cylinder {
+                point,
+                axis,
+                radius,
+            } => WallShape::Cylinder {
+                point: move_point(point),
+                axis: (rotation * axis).normalize(),
+                radius,
+            },
+        };
+        self.motion.center += shift;
+    }
+}
+
+/// The walls of the scene, indexed as in the config.
+#[derive(Resource, Debug, Clone, Default, PartialEq)]
+pub struct Walls {
+    /// Walls in config order.
+    pub walls: Vec<Wall>,
+}
+
+/// Moves every wall whose geometry changes by one step (installed only when one does).
+pub fn advance_walls(mut walls: ResMut<Walls>, clock: Res<SimClock>) {
+    for wall in walls.walls.iter_mut().filter(|w| w.geometry_moves()) {
+        wall.advance(clock.dt);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cylinder(omega: Vec3) -> Wall {
+        Wall {
+            name: "drum".into(),
+            shape: WallShape::Cylinder {
+                point: Vec3::ZERO,
+                axis: Vec3::Z,
+                radius: 0.075,
+            },
+            motion: WallMotion {
+                angular_velocity: omega,
+                ..Default::default()
+            },
+        }
+    }
+
+    #[test]
+    fn cylinder_contact_points_inward() {
+        let c = cylinder(Vec3::ZERO)
+            .contact(Vec3::new(0.074, 0.0, 0.3), 0.0015)
+            .unwrap();
+        assert!((c.overlap - 0.0005).abs() < 1e-15);
+        assert!((c.normal - Vec3::new(-1.0, 0.0, 0.0)).length() < 1e-15);
+        assert!(
+            cylinder(Vec3::ZERO)
+                .contact(Vec3::new(0.07, 0.0, 0.0), 0.0015)
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn spinning_drum_has_surface_speed_omega_r_and_fixed_geometry() {
+        let w = cylinder(Vec3::new(0.0, 0.0, 3.42));
+        let v = w.velocity_at(Vec3::new(0.075, 0.0, 0.01));
+        assert!((v - Vec3::new(0.0, 3.42 * 0.075, 0.0)).length() < 1e-15);
+        assert!(!w.geometry_moves());
+    }
+
+    #[test]
+    fn translating_plane_moves() {
+        let mut w = Wall {
+            name: "piston".into(),
+            shape: WallShape::Plane {
+                point: Vec3::ZERO,
+                normal: Vec3::Y,
+            },
+            motion: WallMotion {
+                velocity: Vec3::new(0.0, 0.5, 0.0),
+                ..Default::default()
+            },
+        };
+        assert!(w.geometry_moves());
+        for _ in 0..10 {
+            w.advance(0.1);
+        }
+        let WallShape::Plane { point, .. } = w.shape else {
+            unreachable!()
+        };
+        assert!((point.y - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn plane_rotating_about_an_inplane_axis_tilts() {
+        let mut w = Wall {
+            name: "tilt".into(),
+            shape: WallShape::Plane {
+                point: Vec3::ZERO,
+                normal: Vec3::Y,
+            },
+            motion: WallMotion {
+                angular_velocity: Vec3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2),
+                ..Default::default()
+            },
+        };
+        assert!(w.geometry_moves());
+        for _ in 0..1000 {
+            w.advance(1e-3);
+        }
+        let WallShape::Plane { normal, .. } = w.shape else {
+            unreachable!()
+        };
+        assert!(
+            (normal - Vec3::new(-1.0, 0.0, 0.0)).length() < 1e-9,
+            "{normal:?}"
+        );
+    }
+}

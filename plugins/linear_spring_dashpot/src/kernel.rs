@@ -1,0 +1,111 @@
+//! Pure force functions of the law; no ECS, no allocation.
+
+use scree_contact::{ContactForce, ContactPoint, PairKernel};
+use scree_core::{Real, Vec3};
+
+/// Linear spring and dashpot along the normal: the whole law when μ = 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinearNormalKernel {
+    /// Normal stiffness k_n, N/m.
+    pub stiffness: Real,
+    /// Damping ratio ζ, dimensionless (c_n = 2ζ√(k_n m*)).
+    pub damping_ratio: Real,
+}
+
+impl LinearNormalKernel {
+    /// F_n = k_n·δn − 2ζ√(k_n m*)·(v·n̂), N.
+    #[inline(always)]
+    pub fn normal_force(&self, c: &ContactPoint) -> Real {
+        let damping = 2.0 * self.damping_ratio * (self.stiffness * c.effective_mass).sqrt();
+        self.stiffness * c.overlap - damping * c.normal_velocity()
+    }
+}
+
+impl PairKernel for LinearNormalKernel {
+    type History = ();
+    const HAS_TANGENTIAL: bool = false;
+
+    #[inline(always)]
+    fn force(&self, c: &ContactPoint, _: &mut (), _dt: Real) -> ContactForce {
+        ContactForce {
+            normal: self.normal_force(c),
+            tangential: Vec3::ZERO,
+        }
+    }
+}
+
+/// Normal spring–dashpot plus a Coulomb-capped tangential spring.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinearKernel {
+    /// The normal part.
+    pub normal: LinearNormalKernel,
+    /// Tangential stiffness k_t, N/m.
+    pub tangential_stiffness: Real,
+    /// Sliding friction coefficient μ, dimensionless.
+    pub sliding_friction: Real,
+}
+
+impl PairKernel for LinearKernel {
+    /// Tangential spring elongation δs, m.
+    type History = Vec3;
+    const HAS_TANGENTIAL: bool = true;
+
+    #[inline(always)]
+    fn force(&self, c: &ContactPoint, history: &mut Vec3, dt: Real) -> ContactForce {
+        let normal = self.normal.normal_force(c);
+        let n = c.normal;
+        let old = *history;
+        let in_plane = old - old.dot(n) * n;
+        let turned = match in_plane.length_squared() {
+            l2 if l2 > 0.0 => in_plane * (old.length_squared() / l2).sqrt(),
+            _ => Vec3::ZERO,
+        };
+        let mut ds = turned + c.slip_velocity() * dt;
+        let cap = self.sliding_friction * normal.abs();
+        let len = ds.length();
+        if self.tangential_stiffness * len > cap && len > 0.0 {
+            ds *= cap / (self.tangential_stiffness * len);
+        }
+        *history = ds;
+        ContactForce {
+            normal,
+            tangential: -self.tangential_stiffness * ds,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn contact(overlap: Real, velocity: Vec3) -> ContactPoint {
+        ContactPoint {
+            normal: Vec3::Z,
+            overlap,
+            velocity,
+            effective_radius: 1e-3,
+            effective_mass: 1e-3,
+        }
+    }
+
+    #[test]
+    fn spring_and_cap() {
+        let k = LinearKernel {
+            normal: LinearNormalKernel {
+                stiffness: 1000.0,
+                damping_ratio: 0.0,
+            },
+            tangential_stiffness: 2000.0 / 7.0,
+            sliding_friction: 0.5,
+        };
+        let mut h = Vec3::ZERO;
+        let f = k.force(&contact(1e-4, Vec3::new(1e-3, 0.0, 0.0)), &mut h, 1e-4);
+        assert!((f.normal - 0.1).abs() < 1e-15);
+        assert!((f.tangential.x + 2000.0 / 7.0 * 1e-7).abs() < 1e-15);
+        for _ in 0..10_000 {
+            k.force(&contact(1e-4, Vec3::new(1e-1, 0.0, 0.0)), &mut h, 1e-4);
+        }
+        let f = k.force(&contact(1e-4, Vec3::new(1e-1, 0.0, 0.0)), &mut h, 1e-4);
+        assert!((f.tangential.length() - 0.05).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,265 @@
+//! Pure force functions of the law; no ECS, no allocation. The CPU systems call them per contact.
+
+use scree_contact::{ContactForce, ContactPoint, PairKernel};
+use scree_core::{Real, Vec3};
+
+/// Hertz normal force with Zhou's viscous damping (eq. 3): the whole law when μ = 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZhouNormalKernel {
+    /// Zhou's E of the pair, Pa: Y/(1−σ²) for identical materials, 2E* for dissimilar ones.
+    pub modulus: Real,
+    /// Normal damping coefficient η_n, s.
+    pub normal_damping: Real,
+    /// Clamp the normal force at zero (no viscous attraction).
+    pub clamp: bool,
+}
+
+impl ZhouNormalKernel {
+    /// F_n = E√R̄·√δn·[(2/3)δn − η_n·(v·n̂)], N (clamped at 0 if so configured).
+    #[inline(always)]
+    pub fn normal_force(&self, c: &ContactPoint) -> Real {
+        let root = (c.effective_radius * c.overlap).sqrt();
+        let f = self.modulus
+            * root
+            * (2.0 / 3.0 * c.overlap - self.normal_damping * c.normal_velocity());
+        if self.clamp { f.max(0.0) } else { f }
+    }
+}
+
+impl PairKernel for ZhouNormalKernel {
+    type History = ();
+    const HAS_TANGENTIAL: bool = false;
+
+    #[inline(always)]
+    fn force(&self, c: &ContactPoint, _: &mut (), _dt: Real) -> ContactForce {
+        ContactForce {
+            normal: self.normal_force(c),
+            tangential: Vec3::ZERO,
+        }
+    }
+}
+
+/// Accumulated tangential displacement δs of a contact, m (in the current tangent plane).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TangentialDisplacement(pub Vec3);
+
+/// The full law: normal force plus Mindlin's tangential force (eqs. 4–5).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZhouKernel {
+    /// The normal part.
+    pub normal: ZhouNormalKernel,
+    /// Sliding friction coefficient μ, dimensionless (> 0).
+    pub sliding_friction: Real,
+    /// δs,max/(μ·δn), dimensionless: (2−σ)/(2(1−σ)) for identical materials, E*/(4G*) in general.
+    pub slip_ratio: Real,
+}
+
+impl ZhouKernel {
+    /// δs,max = μ·slip_ratio·δn, m: the tangential displacement at which full sliding starts.
+    #[inline(always)]
+    pub fn slip_limit(&self, overlap: Real) -> Real {
+        self.sliding_friction * self.slip_ratio * overlap
+    }
+
+    /// Updates δs with this step's slip and returns the tangential force on i, N.
+    ///
+    /// The stored δs is first turned into the tangent plane of the current normal, keeping its
+    /// length, then grows by v_s·Δt; beyond δs,max it is truncated to δs,max (gross sliding).
+    #[inline(always)]
+    pub fn tangential_force(
+        &self,
+        c: &ContactPoint,
+        normal_force: Real,
+        history: &mut TangentialDisplacement,
+        dt: Real,
+    ) -> Vec3 {
+        let n = c.normal;
+        let old = history.0;
+        let in_plane = old - old.dot(n) * n;
+        let turned = match in_plane.length_squared() {
+            l2 if l2 > 0.0 => in_plane * (old.length_squared() / l2).sqrt(),
+            _ => Vec3::ZERO,
+        };
+        let mut ds = turned + c.slip_velocity() * dt;
+        let limit = self.slip_limit(c.overlap);
+        let len = ds.length();
+        if len == 0.0 || limit <= 0.0 {
+            history.0 = Vec3::ZERO;
+            return Vec3::ZERO;
+        }
+        let dir = ds / len;
+        let cap = self.sliding_friction * normal_force.abs();
+        let magnitude = if len >= limit {
+            ds = dir * limit;
+            cap
+        } else {
+            cap * (1.0 - (1.0 - len / limit).powf(1.5))
+        };
+        history.0 = ds;
+        -magnitude * dir
+    }
+}
+
+impl PairKernel for ZhouKernel {
+    type History = TangentialDisplacement;
+    const HAS_TANGENTIAL: bool = true;
+
+    #[inline(always)]
+    fn force(
+        &self,
+        c: &ContactPoint,
+        history: &mut TangentialDisplacement,
+        dt: Real,
+    ) -> ContactForce {
+        let normal = self.normal.normal_force(c);
+        ContactForce {
+            normal,
+            tangential: self.tangential_force(c, normal, history, dt),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Base material of Qi et al. (2015): Y = 1e7 Pa, σ = 0.5, μ = 0.5; 3 mm spheres.
+    fn base(eta: Real) -> ZhouKernel {
+        let sigma: Real = 0.5;
+        ZhouKernel {
+            normal: ZhouNormalKernel {
+                modulus: 1.0e7 / (1.0 - sigma * sigma),
+                normal_damping: eta,
+                clamp: true,
+            },
+            sliding_friction: 0.5,
+            slip_ratio: (2.0 - sigma) / (2.0 * (1.0 - sigma)),
+        }
+    }
+
+    fn contact(overlap: Real, velocity: Vec3) -> ContactPoint {
+        ContactPoint {
+            normal: Vec3::Z,
+            overlap,
+            velocity,
+            effective_radius: 0.75e-3,
+            effective_mass: 1e-5,
+        }
+    }
+
+    #[test]
+    fn elastic_normal_force_is_hertz() {
+        // (2/3)·E·√R̄·δ^{3/2} = (4/3)·E*·√R*·δ^{3/2} with E* = E/2 (Johnson 1985).
+        let k = base(0.0);
+        for delta in [1e-6, 1e-5, 5e-5] {
+            let f = k.normal.normal_force(&contact(delta, Vec3::ZERO));
+            let e_star = 0.5 * 1.0e7 / 0.75;
+            let hertz = 4.0 / 3.0 * e_star * (0.75e-3 as Real).sqrt() * (delta as Real).powf(1.5);
+            assert!((f - hertz).abs() < 1e-12 * hertz, "{f} vs {hertz}");
+        }
+    }
+
+    #[test]
+    fn damping_opposes_the_normal_velocity_and_the_clamp_forbids_attraction() {
+        let k = base(1e-6);
+        let elastic = k.normal.normal_force(&contact(1e-5, Vec3::ZERO));
+        assert!(
+            k.normal
+                .normal_force(&contact(1e-5, Vec3::new(0.0, 0.0, -1.0)))
+                > elastic
+        );
+        assert!(
+            k.normal
+                .normal_force(&contact(1e-5, Vec3::new(0.0, 0.0, 1.0)))
+                < elastic
+        );
+        assert_eq!(
+            k.normal
+                .normal_force(&contact(1e-9, Vec3::new(0.0, 0.0, 100.0))),
+            0.0
+        );
+        let literal = ZhouNormalKernel {
+            clamp: false,
+            ..k.normal
+        };
+        assert!(literal.normal_force(&contact(1e-9, Vec3::new(0.0, 0.0, 100.0))) < 0.0);
+    }
+
+    #[test]
+    fn slip_limit_and_initial_slope_match_mindlin() {
+        // Reference §1.3: δs,max = 7.500e-6 m at δn = 1e-5 m (μ = σ = 0.5), and the initial slope
+        // (3/2)μ|Fn|/δs,max equals 8G*a with a = √(R̄δn), G* = G/(2(2−σ)).
+        let k = base(0.0);
+        let delta = 1e-5;
+        assert!((k.slip_limit(delta) - 7.5e-6).abs() < 1e-18);
+        let c = contact(delta, Vec3::new(1e-3, 0.0, 0.0));
+        let fn_ = k.normal.normal_force(&c);
+        let mut h = TangentialDisplacement::default();
+        let dt = 1e-9; // δs = 1e-12 m: deep in the linear range
+        let ft = k.tangential_force(&c, fn_, &mut h, dt);
+        let slope = ft.length() / h.0.length();
+        let g = 1.0e7 / (2.0 * 1.5);
+        let g_star = g / (2.0 * (2.0 - 0.5));
+        let mindlin = 8.0 * g_star * (0.75e-3 * delta as Real).sqrt();
+        assert!(
+            (slope - mindlin).abs() < 1e-5 * mindlin,
+            "{slope} vs {mindlin}"
+        );
+        assert!((mindlin - 769.80).abs() < 0.01, "reference value {mindlin}");
+        assert!(
+            ft.x < 0.0 && ft.y == 0.0 && ft.z == 0.0,
+            "opposes the slip: {ft:?}"
+        );
+    }
+
+    #[test]
+    fn sliding_caps_at_coulomb_and_truncates_the_displacement() {
+        let k = base(0.0);
+        let c = contact(1e-5, Vec3::new(0.1, 0.0, 0.0));
+        let fn_ = k.normal.normal_force(&c);
+        let mut h = TangentialDisplacement::default();
+        let mut last = Vec3::ZERO;
+        for _ in 0..1000 {
+            last = k.tangential_force(&c, fn_, &mut h, 1e-7);
+            assert!(last.length() <= 0.5 * fn_ * (1.0 + 1e-12));
+        }
+        assert!((last.length() - 0.5 * fn_).abs() < 1e-12 * fn_);
+        assert!(
+            (h.0.length() - k.slip_limit(1e-5)).abs() < 1e-18,
+            "truncated at δs,max"
+        );
+        // Reversal: after truncation the force falls off the loading curve at once.
+        let back = contact(1e-5, Vec3::new(-0.1, 0.0, 0.0));
+        let f = k.tangential_force(&back, fn_, &mut h, 1e-7);
+        assert!(f.length() < 0.5 * fn_);
+    }
+
+    #[test]
+    fn force_is_the_loading_curve_below_full_slip() {
+        let k = base(0.0);
+        let c = contact(2e-5, Vec3::new(0.0, 1e-3, 0.0));
+        let fn_ = k.normal.normal_force(&c);
+        let limit = k.slip_limit(2e-5);
+        let mut h = TangentialDisplacement::default();
+        let dt = 0.3 * limit / 1e-3; // one step to 30 % of δs,max
+        let f = k.tangential_force(&c, fn_, &mut h, dt);
+        let expected = 0.5 * fn_ * (1.0 - (0.7 as Real).powf(1.5));
+        assert!((f.length() - expected).abs() < 1e-10 * expected);
+    }
+
+    #[test]
+    fn rigid_rotation_of_the_normal_turns_the_displacement_without_changing_its_length() {
+        let k = base(0.0);
+        let mut h = TangentialDisplacement(Vec3::new(2e-6, 0.0, 0.0));
+        // The normal turns by 0.1 rad about y, with no slip: |δs| and |F| stay.
+        let n = Vec3::new((0.1 as Real).sin(), 0.0, (0.1 as Real).cos());
+        let c = ContactPoint {
+            normal: n,
+            ..contact(1e-5, Vec3::ZERO)
+        };
+        let f = k.tangential_force(&c, 1.0, &mut h, 1e-7);
+        assert!((h.0.length() - 2e-6).abs() < 1e-18);
+        assert!(h.0.dot(n).abs() < 1e-18);
+        assert!(f.dot(n).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,218 @@
+use scree_contact::{ContactLaw, InstalledLaw, LawBundle, LawRegistration};
+use scree_core::{ConfigError, ConfigResult, Real};
+use serde::{Deserialize, Serialize};
+
+use crate::kernel::{ZhouKernel, ZhouNormalKernel};
+
+/// `[contact]` table of `model = "zhou_hertz_mindlin"` (see the crate documentation).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ZhouHertzMindlin {
+    /// Young's modulus Y of the particles, Pa.
+    pub young_modulus: Real,
+    /// Poisson's ratio σ of the particles, dimensionless, −1 < σ < 1.
+    pub poisson_ratio: Real,
+    /// Sliding friction coefficient μ, dimensionless.
+    pub sliding_friction: Real,
+    /// Rolling friction coefficient μr, dimensionless.
+    pub rolling_friction: Real,
+    /// Normal damping coefficient η_n, s.
+    pub normal_damping: Real,
+    /// Clamp the normal force at zero (default); `false` follows eq. (3) literally.
+    #[serde(default = "yes")]
+    pub clamp_normal_force: bool,
+    /// Wall material; the particles' own when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall: Option<WallMaterial>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// Elastic constants of the walls, `[contact.wall]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallMaterial {
+    /// Young's modulus of the walls, Pa.
+    pub young_modulus: Real,
+    /// Poisson's ratio of the walls, dimensionless.
+    pub poisson_ratio: Real,
+}
+
+inventory::submit! {
+    LawRegistration {
+        name: "zhou_hertz_mindlin",
+        summary: "Zhou et al. (1999): Hertz + viscous damping, Mindlin tangential, rolling friction (Qi et al. 2015)",
+        example: include_str!("../example.toml"),
+    }
+}
+
+fn check_elastic(
+    prefix: &str,
+    young: Real,
+    poisson: Real,
+    warnings: &mut Vec<String>,
+) -> ConfigResult<()> {
+    ConfigError::check_positive(&format!("{prefix}.young_modulus"), young, "Pa")?;
+    ConfigError::check_range(
+        &format!("{prefix}.poisson_ratio"),
+        poisson,
+        Some((-1.0, true)),
+        Some((1.0, true)),
+        "dimensionless",
+    )?;
+    if poisson > 0.5 {
+        warnings.push(format!(
+            "{prefix}.poisson_ratio = {poisson} is above 0.5, outside the range of isotropic elastic solids (accepted, as explored by Qi et al. 2015)"
+        ));
+    }
+    Ok(())
+}
+
+/// E = Y/(1−σ²), Pa.
+fn plane_modulus(young: Real, poisson: Real) -> Real {
+    young / (1.0 - poisson * poisson)
+}
+
+/// G = Y/(2(1+σ)), Pa.
+fn shear_modulus(young: Real, poisson: Real) -> Real {
+    young / (2.0 * (1.0 + poisson))
+}
+
+impl ZhouHertzMindlin {
+    /// Kernel against a body of material (`young`, `poisson`): Zhou's E = 2E* and E*/(4G*).
+    fn kernel_against(&self, young: Real, poisson: Real) -> ZhouKernel {
+        let (y1, s1) = (self.young_modulus, self.poisson_ratio);
+        let e_star = 1.0 / (1.0 / plane_modulus(y1, s1) + 1.0 / plane_modulus(young, poisson));
+        let g_star = 1.0
+            / ((2.0 - s1) / shear_modulus(y1, s1)
+                + (2.0 - poisson) / shear_modulus(young, poisson));
+        ZhouKernel {
+            normal: ZhouNormalKernel {
+                modulus: 2.0 * e_star,
+                normal_damping: self.normal_damping,
+                clamp: self.clamp_normal_force,
+            },
+            sliding_friction: self.sliding_friction,
+            slip_ratio: e_star / (4.0 * g_star),
+        }
+    }
+}
+
+#[typetag::serde(name = "zhou_hertz_mindlin")]
+impl ContactLaw for ZhouHertzMindlin {
+    fn validate(&self) -> ConfigResult<Vec<String>> {
+        let mut warnings = Vec::new();
+        check_elastic(
+            "contact",
+            self.young_modulus,
+            self.poisson_ratio,
+            &mut warnings,
+        )?;
+        ConfigError::check_non_negative(
+            "contact.sliding_friction",
+            self.sliding_friction,
+            "dimensionless",
+        )?;
+        ConfigError::check_non_negative(
+            "contact.rolling_friction",
+            self.rolling_friction,
+            "dimensionless",
+        )?;
+        ConfigError::check_non_negative("contact.normal_damping", self.normal_damping, "s")?;
+        if let Some(w) = &self.wall {
+            check_elastic(
+                "contact.wall",
+                w.young_modulus,
+                w.poisson_ratio,
+                &mut warnings,
+            )?;
+        }
+        Ok(warnings)
+    }
+
+    fn sliding_friction(&self) -> Real {
+        self.sliding_friction
+    }
+
+    fn rolling_friction(&self) -> Real {
+        self.rolling_friction
+    }
+
+    fn collision_time(&self, effective_mass: Real, effective_radius: Real, speed: Real) -> Real {
+        // Elastic Hertz (Johnson 1985): k = (2/3)E√R̄, δmax = (5m*v²/(4k))^{2/5}, t_c = 2.9433·δmax/v.
+        let k = 2.0 / 3.0
+            * plane_modulus(self.young_modulus, self.poisson_ratio)
+            * effective_radius.sqrt();
+        let delta = (5.0 * effective_mass * speed * speed / (4.0 * k)).powf(0.4);
+        2.943_275 * delta / speed
+    }
+
+    fn elastic_properties(&self) -> Option<(Real, Real)> {
+        Some((self.young_modulus, self.poisson_ratio))
+    }
+
+    fn build(&self) -> ConfigResult<Box<dyn InstalledLaw>> {
+        let pair = self.kernel_against(self.young_modulus, self.poisson_ratio);
+        let wall = self.wall.map_or(pair, |w| {
+            self.kernel_against(w.young_modulus, w.poisson_ratio)
+        });
+        Ok(if self.sliding_friction > 0.0 {
+            Box::new(LawBundle {
+                pair,
+                wall,
+                rolling_friction: self.rolling_friction,
+            })
+        } else {
+            Box::new(LawBundle {
+                pair: pair.normal,
+                wall: wall.normal,
+                rolling_friction: self.rolling_friction,
+            })
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn law(poisson: Real) -> ZhouHertzMindlin {
+        toml::from_str(
+            &include_str!("../example.toml").replace("model = \"zhou_hertz_mindlin\"\n", ""),
+        )
+        .map(|l: ZhouHertzMindlin| ZhouHertzMindlin {
+            poisson_ratio: poisson,
+            ..l
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn identical_materials_reduce_to_zhou() {
+        let l = law(0.3);
+        let k = l.kernel_against(l.young_modulus, l.poisson_ratio);
+        let e = 1.0e7 / (1.0 - 0.09);
+        assert!((k.normal.modulus - e).abs() < 1e-9 * e);
+        assert!((k.slip_ratio - 1.7 / 1.4).abs() < 1e-12);
+    }
+
+    #[test]
+    fn poisson_ratio_range() {
+        assert!(law(0.5).validate().unwrap().is_empty());
+        assert_eq!(law(0.9).validate().unwrap().len(), 1, "warns above 0.5");
+        let err = law(1.0).validate().unwrap_err().to_string();
+        assert!(
+            err.contains("contact.poisson_ratio") && err.contains("-1 < value < 1"),
+            "{err}"
+        );
+        assert!(law(-1.0).validate().is_err());
+    }
+
+    #[test]
+    fn unknown_keys_are_rejected() {
+        let e = toml::from_str::<ZhouHertzMindlin>("young_modulus = 1.0\npoisson_ratio = 0.2\nsliding_friction = 0.1\nrolling_friction = 0.0\nnormal_damping = 0.0\nyoungs_modulus = 2.0").unwrap_err();
+        assert!(e.to_string().contains("youngs_modulus"), "{e}");
+    }
+}
