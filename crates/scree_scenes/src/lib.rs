@@ -1,0 +1,9 @@
+//! The scene kinds of scree, each registered under its `[scene] type` name.
+//!
+//! - [`impact`] (`type = "impact"`): one binary collision, sphere–wall or sphere–sphere, at a given
+//!   speed, angle and spin; `scree impact` reports what theory predicts (overlap, force, duration,
+//!   restitution, rebound spin and angle). The verification scene of the contact laws.
+
+pub mod impact;
+
+pub use impact::{ImpactReport, ImpactScene, ImpactTarget, run_impact};
