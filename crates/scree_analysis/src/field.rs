@@ -1,0 +1,280 @@
+//! Time-averaged cross-section field on a square grid in the x–y plane.
+
+use glam::DVec2;
+use scree_core::{PI, Particles, Real};
+use serde::Serialize;
+
+/// Time-averaged cross-section field of a drum: a square grid of `n × n` cells of edge `cell` (m)
+/// covering at least [−R, R]² in the x–y plane, centred on the drum axis (x = y = 0).
+///
+/// Each snapshot ([`FieldGrid::accumulate`]) bins every particle whose centre z lies in the
+/// analysed slab into the cell of its centre; the derived quantities ([`FieldGrid::cells`]) are
+/// averages over all snapshots. The grid half-width `radius` is taken as the drum radius by the
+/// free-surface detection (surface points within one cell of the wall are discarded there).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldGrid {
+    radius: Real,
+    cell: Real,
+    n: usize,
+    origin: Real,
+    snapshots: usize,
+    /// Particles binned, summed over snapshots (dimensionless).
+    count: Vec<Real>,
+    /// Σ u, Σ v over binned particles, m/s.
+    sum_vel: Vec<DVec2>,
+    /// Σ x, Σ y of binned particle centres, m.
+    sum_pos: Vec<DVec2>,
+    /// Σ solid volume / (cell area × slab length), i.e. solid fraction summed over snapshots.
+    sum_phi: Vec<Real>,
+    /// Σ V·u / (cell area × slab length): solid volume flux density summed over snapshots, m/s.
+    sum_flux: Vec<DVec2>,
+}
+
+/// One cell of a [`FieldGrid`], averaged over all snapshots.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FieldCell {
+    /// Column index (along x), 0-based.
+    pub ix: usize,
+    /// Row index (along y), 0-based.
+    pub iy: usize,
+    /// Cell centre x, m.
+    pub x: Real,
+    /// Cell centre y, m.
+    pub y: Real,
+    /// Mean x of the binned particle centres, m (the cell centre when the cell is empty).
+    pub mean_x: Real,
+    /// Mean y of the binned particle centres, m (the cell centre when the cell is empty).
+    pub mean_y: Real,
+    /// Count-weighted mean velocity x, m/s (0 when empty).
+    pub u: Real,
+    /// Count-weighted mean velocity y, m/s (0 when empty).
+    pub v: Real,
+    /// Magnitude of the mean velocity √(u² + v²), m/s.
+    pub speed: Real,
+    /// Mean number of particles per snapshot (dimensionless).
+    pub count: Real,
+    /// Mean solid fraction: solid volume per snapshot / (cell area × slab length) (dimensionless).
+    pub solid_fraction: Real,
+    /// Mean solid volume flux density Σ V·u / (cell area × slab length), x component, m/s.
+    pub flux_x: Real,
+    /// Mean solid volume flux density, y component, m/s.
+    pub flux_y: Real,
+}
+
+/// Bilinear interpolation of the per-snapshot sums at a point (internal).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct FieldSample {
+    /// Mean particles per snapshot (interpolated).
+    pub count: Real,
+    /// Interpolated Σu per snapshot, m/s.
+    pub sum_vel: DVec2,
+    /// Interpolated solid fraction.
+    pub phi: Real,
+    /// Interpolated solid volume flux density, m/s.
+    pub flux: DVec2,
+}
+
+impl FieldSample {
+    /// Count-weighted mean velocity, m/s (zero when empty).
+    pub fn velocity(&self) -> DVec2 {
+        if self.count > 0.0 {
+            self.sum_vel / self.count
+        } else {
+            DVec2::ZERO
+        }
+    }
+}
+
+impl FieldGrid {
+    /// An empty grid of cells of edge `cell` (m) covering [−radius, radius]² (m); the cell count
+    /// per side is ⌈2·radius/cell⌉, centred on the origin, so the grid may reach slightly past the
+    /// drum. Panics unless `radius` and `cell` are positive and finite.
+    pub fn new(radius: Real, cell: Real) -> Self {
+        assert!(
+            radius.is_finite() && radius > 0.0,
+            "FieldGrid radius must be positive (m), got {radius}"
+        );
+        assert!(
+            cell.is_finite() && cell > 0.0,
+            "FieldGrid cell size must be positive (m), got {cell}"
+        );
+        let n = ((2.0 * radius / cell) - 1e-9).ceil().max(1.0) as usize;
+        let cells = n * n;
+        Self {
+            radius,
+            cell,
+            n,
+            origin: -0.5 * n as Real * cell,
+            snapshots: 0,
+            count: vec![0.0; cells],
+            sum_vel: vec![DVec2::ZERO; cells],
+            sum_pos: vec![DVec2::ZERO; cells],
+            sum_phi: vec![0.0; cells],
+            sum_flux: vec![DVec2::ZERO; cells],
+        }
+    }
+
+    /// Grid half-width as given to [`FieldGrid::new`], taken as the drum radius, m.
+    pub fn radius(&self) -> Real {
+        self.radius
+    }
+
+    /// Cell edge, m.
+    pub fn cell_size(&self) -> Real {
+        self.cell
+    }
+
+    /// Cells per side (the grid has `n × n` cells).
+    pub fn cells_per_side(&self) -> usize {
+        self.n
+    }
+
+    /// Number of snapshots accumulated so far.
+    pub fn snapshots(&self) -> usize {
+        self.snapshots
+    }
+
+    /// Centre of cell (`ix`, `iy`), m.
+    pub fn cell_centre(&self, ix: usize, iy: usize) -> DVec2 {
+        DVec2::new(
+            self.origin + (ix as Real + 0.5) * self.cell,
+            self.origin + (iy as Real + 0.5) * self.cell,
+        )
+    }
+
+    /// Cell (`ix`, `iy`) containing the point (`x`, `y`) in m, or `None` outside the grid.
+    pub fn cell_of(&self, x: Real, y: Real) -> Option<(usize, usize)> {
+        let fx = ((x - self.origin) / self.cell).floor();
+        let fy = ((y - self.origin) / self.cell).floor();
+        let n = self.n as Real;
+        (fx >= 0.0 && fy >= 0.0 && fx < n && fy < n).then_some((fx as usize, fy as usize))
+    }
+
+    /// Adds one snapshot: every particle whose centre z (m) lies in `z_range` = (z_lo, z_hi)
+    /// (half-open, z_lo ≤ z < z_hi) and whose centre lies on the grid adds to the cell of its
+    /// centre its count, velocity (x, y), centre and solid volume 4/3·π·r³ divided by
+    /// (cell area × (z_hi − z_lo)). The snapshot counter grows by one even when no particle falls
+    /// in the slab. Panics unless z_hi > z_lo.
+    pub fn accumulate(&mut self, particles: &Particles, z_range: (Real, Real)) {
+        let (z_lo, z_hi) = z_range;
+        assert!(
+            z_hi > z_lo,
+            "FieldGrid::accumulate: z_range must have z_hi > z_lo (m), got {z_range:?}"
+        );
+        let cell_volume = self.cell * self.cell * (z_hi - z_lo);
+        for (p, v) in particles.position.iter().zip(&particles.velocity) {
+            if !(p.z >= z_lo && p.z < z_hi) {
+                continue;
+            }
+            let Some((ix, iy)) = self.cell_of(p.x, p.y) else {
+                continue;
+            };
+            let k = iy * self.n + ix;
+            let vel = DVec2::new(v.x, v.y);
+            let phi = 4.0 / 3.0 * PI * p.w.powi(3) / cell_volume;
+            self.count[k] += 1.0;
+            self.sum_vel[k] += vel;
+            self.sum_pos[k] += DVec2::new(p.x, p.y);
+            self.sum_phi[k] += phi;
+            self.sum_flux[k] += phi * vel;
+        }
+        self.snapshots += 1;
+    }
+
+    /// Forgets all snapshots.
+    pub fn reset(&mut self) {
+        let fresh = Self::new(self.radius, self.cell);
+        *self = fresh;
+    }
+
+    /// Averaged cell (`ix`, `iy`); all averages are 0 before the first snapshot. Panics when the
+    /// index is off the grid.
+    pub fn cell(&self, ix: usize, iy: usize) -> FieldCell {
+        assert!(ix < self.n && iy < self.n, "cell index off the grid");
+        let k = iy * self.n + ix;
+        let c = self.cell_centre(ix, iy);
+        let s = self.snapshots.max(1) as Real;
+        let total = self.count[k];
+        let (vel, mean) = if total > 0.0 {
+            (self.sum_vel[k] / total, self.sum_pos[k] / total)
+        } else {
+            (DVec2::ZERO, c)
+        };
+        let flux = self.sum_flux[k] / s;
+        FieldCell {
+            ix,
+            iy,
+            x: c.x,
+            y: c.y,
+            mean_x: mean.x,
+            mean_y: mean.y,
+            u: vel.x,
+            v: vel.y,
+            speed: vel.length(),
+            count: total / s,
+            solid_fraction: self.sum_phi[k] / s,
+            flux_x: flux.x,
+            flux_y: flux.y,
+        }
+    }
+
+    /// All cells, row by row (iy outer, ix inner), averaged over the snapshots.
+    pub fn cells(&self) -> impl Iterator<Item = FieldCell> + '_ {
+        (0..self.n).flat_map(move |iy| (0..self.n).map(move |ix| self.cell(ix, iy)))
+    }
+
+    /// Median solid fraction of the cells that hold any particle (dimensionless), or `None`
+    /// when no cell does.
+    pub fn median_filled_solid_fraction(&self) -> Option<Real> {
+        median(self.cells().filter(|c| c.count > 0.0).map(|c| c.solid_fraction))
+    }
+
+    /// Median mean count per snapshot of the cells that hold any particle, or `None`.
+    pub fn median_filled_count(&self) -> Option<Real> {
+        median(self.cells().filter(|c| c.count > 0.0).map(|c| c.count))
+    }
+
+    /// Bilinear interpolation between the four nearest cell centres of the per-snapshot sums;
+    /// cells off the grid count as empty.
+    pub(crate) fn sample(&self, p: DVec2) -> FieldSample {
+        let s = self.snapshots.max(1) as Real;
+        let fx = (p.x - self.origin) / self.cell - 0.5;
+        let fy = (p.y - self.origin) / self.cell - 0.5;
+        let (i0, j0) = (fx.floor(), fy.floor());
+        let (tx, ty) = (fx - i0, fy - j0);
+        let mut out = FieldSample::default();
+        for (di, wx) in [(0.0, 1.0 - tx), (1.0, tx)] {
+            for (dj, wy) in [(0.0, 1.0 - ty), (1.0, ty)] {
+                let (i, j) = (i0 + di, j0 + dj);
+                let w = wx * wy;
+                if w <= 0.0 || i < 0.0 || j < 0.0 || i >= self.n as Real || j >= self.n as Real {
+                    continue;
+                }
+                let k = j as usize * self.n + i as usize;
+                out.count += w * self.count[k];
+                out.sum_vel += w * self.sum_vel[k];
+                out.phi += w * self.sum_phi[k];
+                out.flux += w * self.sum_flux[k];
+            }
+        }
+        out.count /= s;
+        out.sum_vel /= s;
+        out.phi /= s;
+        out.flux /= s;
+        out
+    }
+}
+
+fn median(values: impl Iterator<Item = Real>) -> Option<Real> {
+    let mut v: Vec<Real> = values.filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(Real::total_cmp);
+    let m = v.len() / 2;
+    Some(if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    })
+}
