@@ -9,7 +9,12 @@ fn base_wall_impact_matches_elastic_hertz() {
     let text = config_file("impact/base_wall.toml");
     let r = impact(&text, &["contact.normal_damping=0.0"]);
     let h = HertzImpact::particle_wall_same(1.0e7, 0.5, 0.0015, 2500.0);
-    assert!(rel(r.max_overlap_m, h.max_overlap(1.0)) < 5e-3, "{} vs {}", r.max_overlap_m, h.max_overlap(1.0));
+    assert!(
+        rel(r.max_overlap_m, h.max_overlap(1.0)) < 5e-3,
+        "{} vs {}",
+        r.max_overlap_m,
+        h.max_overlap(1.0)
+    );
     assert!(rel(r.max_normal_force_n, h.max_force(1.0)) < 5e-3);
     assert!(rel(r.contact_duration_s, h.contact_time(1.0)) < 5e-3);
     assert!((r.restitution_normal - 1.0).abs() < 1e-5);

@@ -1,1 +1,40 @@
-//! tmp
+//! Post-processing of a horizontal rotating drum in the rolling regime.
+//!
+//! The drum's axis is z, its centre the origin, gravity −y; it turns at a signed `omega_z`
+//! (rad/s) about +z. All functions are pure and work on slices of [`scree_core::Particles`] or
+//! on the averaged grid, so a scene calls them from its own sample system. SI units throughout.
+//!
+//! - [`FieldGrid`]: time-averaged cross-section field (count, mean velocity, solid fraction)
+//!   over a z slab, one [`FieldGrid::accumulate`] per snapshot.
+//! - [`FreeSurface`], [`fit_surface`] → [`SurfaceFit`]: the bed's free surface from the solid
+//!   fraction, a least-squares line over the central part of its chord, and the dynamic angle
+//!   of repose.
+//! - [`CentreLine`] → [`CentreLineProfile`]: the line through the centre perpendicular to the
+//!   surface, with depth and streamwise velocity u_s (positive downslope) along it; flowing-layer
+//!   thickness and surface velocity.
+//! - [`flux_balance`] → [`FluxBalance`]: downslope flux above the zero-velocity depth against
+//!   the upslope flux below it (equal in steady rolling flow).
+//! - [`solid_body_check`]: how far the deep passive bed is from rigid rotation ω×r.
+//! - [`analyse`] → [`DrumMetrics`]: all of the above in one call; [`AnalysisError`] says what
+//!   failed.
+//! - Output: [`write_field_csv`], [`write_profile_csv`], [`write_metrics_json`] (atomic writes),
+//!   [`plot_field_png`], [`plot_profile_png`] (plotters bitmap backend; text needs a system
+//!   sans-serif font via fontconfig and is left out when none loads).
+
+mod error;
+mod field;
+mod metrics;
+mod output;
+mod passive;
+mod plot;
+mod profile;
+mod surface;
+
+pub use error::AnalysisError;
+pub use field::{FieldCell, FieldGrid};
+pub use metrics::{DEFAULT_CHORD_FRACTION, DrumAnalysis, DrumMetrics, analyse, analyse_full};
+pub use output::{write_atomic, write_field_csv, write_metrics_json, write_profile_csv};
+pub use passive::{SolidBodyCheck, solid_body_check};
+pub use plot::{FIELD_PNG_SIZE, PROFILE_PNG_SIZE, plot_field_png, plot_profile_png};
+pub use profile::{CentreLine, CentreLineProfile, FluxBalance, ProfilePoint, flux_balance};
+pub use surface::{FreeSurface, SurfaceFit, fit_surface};

@@ -19,7 +19,7 @@ mod settings;
 mod tests;
 
 use bevy_ecs::prelude::*;
-use scree_core::{Particles, ScheduleBuilder, StepSystems};
+use scree_core::{Particles, StepSchedule, StepSystems};
 
 pub use list::{NO_PAIR, NeighborList};
 pub use settings::{
@@ -45,7 +45,7 @@ pub fn update_neighbor_list(
 
 /// Inserts `config` and an empty [`NeighborList`] into `world` and adds
 /// [`update_neighbor_list`] to [`StepSystems::Broadphase`]. The first run builds the list.
-pub fn install(builder: &mut ScheduleBuilder, world: &mut World, config: BroadphaseConfig) {
+pub fn install(builder: &mut StepSchedule, world: &mut World, config: BroadphaseConfig) {
     world.insert_resource(config);
     world.insert_resource(NeighborList::default());
     builder.add(StepSystems::Broadphase, update_neighbor_list);

@@ -3,9 +3,7 @@ use std::collections::BTreeMap;
 use bevy_ecs::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
-use scree_core::{
-    ConfigError, ParticleInit, Particles, Real, ScheduleBuilder, SimClock, Vec3, Vec4,
-};
+use scree_core::{ConfigError, ParticleInit, Particles, Real, SimClock, StepSchedule, Vec3, Vec4};
 
 use crate::*;
 
@@ -395,12 +393,12 @@ fn runs_in_a_schedule() {
     let mut world = World::new();
     world.insert_resource(particles);
     world.insert_resource(SimClock::new(1e-5));
-    let mut builder = ScheduleBuilder::new();
+    let mut builder = StepSchedule::new();
     install(&mut builder, &mut world, cfg);
     assert_eq!(builder.manifest().systems.len(), 1);
-    let (mut schedule, _) = builder.finish();
+    let mut schedule = builder;
 
-    schedule.run(&mut world);
+    schedule.run(&mut world, false, None);
     {
         let list = world.resource::<NeighborList>();
         assert!(list.rebuilt);
@@ -408,7 +406,7 @@ fn runs_in_a_schedule() {
         let p = world.resource::<Particles>();
         assert_eq!(listed(list, p), brute_force(p, cfg.skin, &periodic));
     }
-    schedule.run(&mut world);
+    schedule.run(&mut world, false, None);
     let list = world.resource::<NeighborList>();
     assert!(!list.rebuilt && list.last_order.is_none());
     assert_eq!(list.rebuilds, 1);

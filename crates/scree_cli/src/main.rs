@@ -5,6 +5,8 @@
 use scree_law_linear_spring_dashpot as _;
 use scree_law_zhou_hertz_mindlin as _;
 
+mod bench;
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -26,6 +28,20 @@ enum Command {
     Impact {
         /// Scene file.
         file: PathBuf,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        /// Override a config key: `--set key.path=value` (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Time N steps of a scene and report particle-steps per second and the time per set.
+    Bench {
+        /// Scene file.
+        file: PathBuf,
+        /// Steps to time.
+        #[arg(long, default_value_t = 1000)]
+        steps: u64,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -65,6 +81,23 @@ fn run(cli: Cli) -> Result<(), ConfigError> {
                 );
             } else {
                 println!("{report:#?}");
+            }
+        }
+        Command::Bench {
+            file,
+            steps,
+            json,
+            set,
+        } => {
+            let config = load(&file, &set)?;
+            let report = bench::run(&config, steps)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&report).expect("report serialises")
+                );
+            } else {
+                print!("{report}");
             }
         }
         Command::Laws => {

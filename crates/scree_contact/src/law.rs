@@ -1,7 +1,7 @@
 use std::fmt;
 
 use bevy_ecs::prelude::World;
-use scree_core::{ConfigResult, Real, ScheduleBuilder, StepSystems};
+use scree_core::{ConfigResult, Real, StepSchedule, StepSystems};
 
 use crate::kernel::{ContactForce, ContactPoint, PairKernel};
 use crate::systems::{
@@ -72,12 +72,7 @@ pub struct SceneNeeds {
 /// A built law, ready to add its systems to the schedule.
 pub trait InstalledLaw: Send + Sync {
     /// Inserts the law's resources and adds its monomorphised systems.
-    fn install(
-        self: Box<Self>,
-        builder: &mut ScheduleBuilder,
-        world: &mut World,
-        needs: SceneNeeds,
-    );
+    fn install(self: Box<Self>, builder: &mut StepSchedule, world: &mut World, needs: SceneNeeds);
 
     /// A probe evaluating the particle–particle kernel with its own history (tests and tools;
     /// not the hot path).
@@ -121,12 +116,7 @@ pub struct LawBundle<K: PairKernel> {
 }
 
 impl<K: PairKernel> InstalledLaw for LawBundle<K> {
-    fn install(
-        self: Box<Self>,
-        builder: &mut ScheduleBuilder,
-        world: &mut World,
-        needs: SceneNeeds,
-    ) {
+    fn install(self: Box<Self>, builder: &mut StepSchedule, world: &mut World, needs: SceneNeeds) {
         let keeps_history = std::mem::size_of::<K::History>() > 0;
         let rolling = self.rolling_friction > 0.0;
         world.insert_resource(Kernels::<K> {

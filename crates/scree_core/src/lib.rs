@@ -5,7 +5,7 @@
 //! - [`Particles`]: the dense particle storage, one contiguous `#[repr(C)]` array per field, laid
 //!   out so that each array can be copied byte for byte into a GPU storage buffer.
 //! - [`Loads`]: per-particle force and torque accumulators written by the contact and wall sets.
-//! - [`StepSystems`], [`SampleSystems`], [`ScheduleBuilder`]: the step schedule and the record of
+//! - [`StepSystems`], [`StepSchedule`]: the step schedule and the record of
 //!   which systems a scene installed (printed by `scree schedule`).
 //! - [`ConfigError`]: the one error type of user input, naming key, value, allowed range and unit.
 
@@ -19,9 +19,7 @@ pub use clock::{Gravity, SimClock};
 pub use error::{ConfigError, ConfigResult};
 pub use loads::Loads;
 pub use particles::{ParticleInit, Particles, gather};
-pub use schedule::{
-    SampleSystems, ScheduleBuilder, ScheduleManifest, StepSystems, short_type_name,
-};
+pub use schedule::{ScheduleManifest, SetTimes, StepSchedule, StepSystems, short_type_name};
 
 /// Floating-point type of the CPU backend (f64). Units are SI wherever a value carries one.
 pub type Real = f64;

@@ -15,7 +15,7 @@ pub enum StepSystems {
     Wall,
     /// Time integration (leap-frog) and gravity.
     Integrate,
-    /// Measurements; runs only on output steps (see [`SampleSystems`]).
+    /// Measurements; runs only on output steps.
     Sample,
 }
 
@@ -28,13 +28,6 @@ impl StepSystems {
         StepSystems::Integrate,
         StepSystems::Sample,
     ];
-}
-
-/// When the [`StepSystems::Sample`] set runs: every `every_steps` steps (0 = never).
-#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq)]
-pub struct SampleSystems {
-    /// Output interval in steps; 0 disables sampling.
-    pub every_steps: u64,
 }
 
 /// A strict position in the step: systems run in the order they were added within their set.
@@ -65,37 +58,34 @@ impl fmt::Display for ScheduleManifest {
     }
 }
 
-/// Builds the step [`Schedule`] from the scene: each crate adds only the systems the scene needs,
-/// and the builder keeps a [`ScheduleManifest`] of exactly what was added.
-pub struct ScheduleBuilder {
-    schedule: Schedule,
+/// The step: one bevy [`Schedule`] per [`StepSystems`] set, run in set order, built from the
+/// scene. Each crate adds only the systems the scene needs, and a [`ScheduleManifest`] records
+/// exactly what was added. Keeping the sets apart lets the driver run the sample set only on
+/// output steps and time each set on its own.
+pub struct StepSchedule {
+    sets: [Schedule; 5],
     manifest: ScheduleManifest,
     counts: [usize; 5],
 }
 
-impl Default for ScheduleBuilder {
+impl Default for StepSchedule {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl ScheduleBuilder {
-    /// An empty step schedule with the five sets chained in order; the sample set runs only on
-    /// output steps.
+/// Wall-clock seconds spent per set, for `scree bench`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SetTimes {
+    /// Seconds per set, indexed by `StepSystems as usize`.
+    pub seconds: [f64; 5],
+}
+
+impl StepSchedule {
+    /// Empty schedules, one per set.
     pub fn new() -> Self {
-        let mut schedule = Schedule::default();
-        schedule.configure_sets(
-            (
-                StepSystems::Broadphase,
-                StepSystems::Contact,
-                StepSystems::Wall,
-                StepSystems::Integrate,
-                StepSystems::Sample.run_if(sample_due),
-            )
-                .chain(),
-        );
         Self {
-            schedule,
+            sets: std::array::from_fn(|_| Schedule::default()),
             manifest: ScheduleManifest::default(),
             counts: [0; 5],
         }
@@ -108,26 +98,36 @@ impl ScheduleBuilder {
     {
         let name = short_type_name::<S>();
         let k = self.counts[set as usize];
+        let schedule = &mut self.sets[set as usize];
         let configs: ScheduleConfigs<ScheduleSystem> =
             system.into_configs().in_set(set).in_set(Slot(set, k));
         if k > 0 {
-            self.schedule
-                .configure_sets(Slot(set, k - 1).before(Slot(set, k)));
+            schedule.configure_sets(Slot(set, k - 1).before(Slot(set, k)));
         }
-        self.schedule.add_systems(configs);
+        schedule.add_systems(configs);
         self.counts[set as usize] += 1;
         self.manifest.systems.push((set, name));
         self
     }
 
-    /// The systems added so far.
+    /// The systems added so far, per set.
     pub fn manifest(&self) -> &ScheduleManifest {
         &self.manifest
     }
 
-    /// The finished schedule and its manifest.
-    pub fn finish(self) -> (Schedule, ScheduleManifest) {
-        (self.schedule, self.manifest)
+    /// Runs one step: every set in order, the sample set only when `sample` is true. With
+    /// `times`, adds each set's wall-clock time to it.
+    pub fn run(&mut self, world: &mut World, sample: bool, mut times: Option<&mut SetTimes>) {
+        for set in StepSystems::ALL {
+            if set == StepSystems::Sample && !sample {
+                continue;
+            }
+            let start = times.as_ref().map(|_| std::time::Instant::now());
+            self.sets[set as usize].run(world);
+            if let (Some(t), Some(start)) = (times.as_deref_mut(), start) {
+                t.seconds[set as usize] += start.elapsed().as_secs_f64();
+            }
+        }
     }
 }
 
@@ -135,9 +135,4 @@ impl ScheduleBuilder {
 /// are named in the [`ScheduleManifest`].
 pub fn short_type_name<T>() -> String {
     disqualified::ShortName(std::any::type_name::<T>()).to_string()
-}
-
-/// Run condition of the sample set: true on steps that are multiples of the output interval.
-fn sample_due(clock: Res<crate::SimClock>, sampling: Option<Res<SampleSystems>>) -> bool {
-    sampling.is_some_and(|s| s.every_steps > 0 && clock.step.is_multiple_of(s.every_steps))
 }

@@ -12,8 +12,8 @@ use scree_broadphase::BroadphaseConfig;
 use scree_config::{SceneConfig, SceneSetup};
 use scree_contact::SceneNeeds;
 use scree_core::{
-    ConfigError, ConfigResult, Gravity, Loads, Particles, Real, SampleSystems, ScheduleBuilder,
-    ScheduleManifest, SimClock, StepSystems,
+    ConfigError, ConfigResult, Gravity, Loads, Particles, Real, ScheduleManifest, SetTimes,
+    SimClock, StepSchedule, StepSystems,
 };
 use scree_integrate::IntegrateNeeds;
 use scree_walls::{Walls, advance_walls};
@@ -26,8 +26,9 @@ pub struct Simulation {
     /// All state, as bevy resources ([`Particles`], [`Loads`], [`SimClock`], [`Walls`], the
     /// neighbour list, contact histories, samplers).
     pub world: World,
-    schedule: Schedule,
-    manifest: ScheduleManifest,
+    schedule: StepSchedule,
+    sample_every: u64,
+    times: Option<SetTimes>,
 }
 
 /// The time step of a config: `[time] dt`, or the scene's default; checked against the
@@ -87,57 +88,67 @@ impl Simulation {
             BroadphaseConfig::resolve(&config.broadphase, periodic, particles.max_radius())?;
 
         let mut world = World::new();
-        let mut builder = ScheduleBuilder::new();
+        let mut schedule = StepSchedule::new();
         world.insert_resource(SimClock::new(dt));
         world.insert_resource(Loads::zeroed(particles.len()));
         world.insert_resource(Gravity(gravity));
-        world.insert_resource(SampleSystems { every_steps: 0 });
         world.insert_resource(particles);
 
-        scree_broadphase::install(&mut builder, &mut world, broadphase);
-        law.install(&mut builder, &mut world, SceneNeeds { walls: walls.len() });
+        scree_broadphase::install(&mut schedule, &mut world, broadphase);
+        law.install(&mut schedule, &mut world, SceneNeeds { walls: walls.len() });
         if walls.iter().any(|w| w.geometry_moves()) {
-            builder.add(StepSystems::Wall, advance_walls);
+            schedule.add(StepSystems::Wall, advance_walls);
         }
         world.insert_resource(Walls { walls });
         let torques =
             config.contact.sliding_friction() > 0.0 || config.contact.rolling_friction() > 0.0;
         scree_integrate::install(
-            &mut builder,
+            &mut schedule,
             IntegrateNeeds {
                 rotation: torques,
                 rolling: config.contact.rolling_friction() > 0.0,
             },
         );
-        builder.add(StepSystems::Integrate, advance_clock);
-        let (schedule, manifest) = builder.finish();
+        schedule.add(StepSystems::Integrate, advance_clock);
         Ok(Self {
             world,
             schedule,
-            manifest,
+            sample_every: 0,
+            times: None,
         })
     }
 
-    /// Adds a system to the sample set (run every [`Simulation::set_sample_interval`] steps).
-    /// Call before the first step.
+    /// Adds a system to the sample set, which runs every [`Simulation::set_sample_interval`]
+    /// steps.
     pub fn add_sampler<S, M>(&mut self, system: S)
     where
         S: IntoScheduleConfigs<bevy_ecs::system::ScheduleSystem, M>,
     {
-        let name = scree_core::short_type_name::<S>();
-        self.schedule
-            .add_systems(system.in_set(StepSystems::Sample));
-        self.manifest.systems.push((StepSystems::Sample, name));
+        self.schedule.add(StepSystems::Sample, system);
     }
 
-    /// Runs the sample set every `steps` steps (0: never).
+    /// Runs the sample set after every `steps`-th step (0: never).
     pub fn set_sample_interval(&mut self, steps: u64) {
-        self.world.resource_mut::<SampleSystems>().every_steps = steps;
+        self.sample_every = steps;
     }
 
-    /// Advances the simulation by one time step.
+    /// Starts (or restarts) timing each set; see [`Simulation::set_times`].
+    pub fn start_timing(&mut self) {
+        self.times = Some(SetTimes::default());
+    }
+
+    /// Wall-clock seconds spent per set since [`Simulation::start_timing`].
+    pub fn set_times(&self) -> Option<SetTimes> {
+        self.times
+    }
+
+    /// Advances the simulation by one time step (the sample set runs if this step is an output
+    /// step).
     pub fn step(&mut self) {
-        self.schedule.run(&mut self.world);
+        let next = self.world.resource::<SimClock>().step + 1;
+        let sample = self.sample_every > 0 && next.is_multiple_of(self.sample_every);
+        self.schedule
+            .run(&mut self.world, sample, self.times.as_mut());
     }
 
     /// Advances the simulation by `steps` time steps.
@@ -149,7 +160,7 @@ impl Simulation {
 
     /// The systems of the schedule, per set.
     pub fn manifest(&self) -> &ScheduleManifest {
-        &self.manifest
+        self.schedule.manifest()
     }
 
     /// The particles (slots may be re-sorted; use `id` for identity).

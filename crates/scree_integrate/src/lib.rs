@@ -13,7 +13,7 @@
 
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
-use scree_core::{Gravity, Loads, Particles, ScheduleBuilder, SimClock, StepSystems, Vec3};
+use scree_core::{Gravity, Loads, Particles, SimClock, StepSchedule, StepSystems, Vec3};
 
 /// Particles per rayon task.
 const PARTICLES_PER_TASK: usize = 2048;
@@ -28,7 +28,7 @@ pub struct IntegrateNeeds {
 }
 
 /// Adds the integration systems the scene needs to [`StepSystems::Integrate`].
-pub fn install(builder: &mut ScheduleBuilder, needs: IntegrateNeeds) {
+pub fn install(builder: &mut StepSchedule, needs: IntegrateNeeds) {
     builder.add(StepSystems::Integrate, integrate_translation);
     match (needs.rotation || needs.rolling, needs.rolling) {
         (true, true) => builder.add(StepSystems::Integrate, integrate_rotation::<true>),

@@ -3,7 +3,11 @@
 //! - [`impact`] (`type = "impact"`): one binary collision, sphere–wall or sphere–sphere, at a given
 //!   speed, angle and spin; `scree impact` reports what theory predicts (overlap, force, duration,
 //!   restitution, rebound spin and angle). The verification scene of the contact laws.
+//! - [`settling_box`] (`type = "box"`): spheres settling under gravity in a box with walls or
+//!   periodic sides; the throughput and determinism scene.
 
 pub mod impact;
+pub mod settling_box;
 
 pub use impact::{ImpactReport, ImpactScene, ImpactTarget, run_impact};
+pub use settling_box::SettlingBox;

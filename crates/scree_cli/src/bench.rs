@@ -1,0 +1,99 @@
+//! `scree bench`: whole-step throughput of a scene on this machine.
+
+use std::fmt;
+use std::time::Instant;
+
+use scree_config::SceneConfig;
+use scree_core::{ConfigResult, StepSystems};
+use scree_engine::Simulation;
+use serde::Serialize;
+
+/// Seconds spent per set during the timed steps.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct SetSeconds {
+    /// Neighbour search, s.
+    pub broadphase: f64,
+    /// Particle–particle contacts, s.
+    pub contact: f64,
+    /// Walls, s.
+    pub wall: f64,
+    /// Integration, s.
+    pub integrate: f64,
+    /// Sampling, s.
+    pub sample: f64,
+}
+
+/// What `scree bench` reports.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchReport {
+    /// Particles simulated.
+    pub particles: usize,
+    /// Steps timed.
+    pub steps: u64,
+    /// Wall-clock time of the timed steps, s.
+    pub wall_time_s: f64,
+    /// particles × steps / wall time, 1/s.
+    pub particle_steps_per_s: f64,
+    /// Worker threads of the CPU backend.
+    pub threads: usize,
+    /// Backend that ran the steps.
+    pub backend: &'static str,
+    /// Wall-clock seconds per set.
+    pub seconds_per_set: SetSeconds,
+}
+
+impl fmt::Display for BenchReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(f, "particles            {}", self.particles)?;
+        writeln!(f, "steps                {}", self.steps)?;
+        writeln!(f, "wall time            {:.3} s", self.wall_time_s)?;
+        writeln!(f, "particle-steps/s     {:.4e}", self.particle_steps_per_s)?;
+        writeln!(
+            f,
+            "threads              {} ({})",
+            self.threads, self.backend
+        )?;
+        let s = &self.seconds_per_set;
+        for (name, t) in [
+            ("broadphase", s.broadphase),
+            ("contact", s.contact),
+            ("wall", s.wall),
+            ("integrate", s.integrate),
+            ("sample", s.sample),
+        ] {
+            writeln!(
+                f,
+                "  {name:<18} {t:.3} s ({:.1} %)",
+                100.0 * t / self.wall_time_s.max(1e-300)
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// Times `steps` steps of the scene from its initial state.
+pub fn run(config: &SceneConfig, steps: u64) -> ConfigResult<BenchReport> {
+    let mut sim = Simulation::new(config)?;
+    sim.step(); // first neighbour-list build and allocations, not timed
+    sim.start_timing();
+    let start = Instant::now();
+    sim.run(steps);
+    let wall = start.elapsed().as_secs_f64();
+    let t = sim.set_times().unwrap_or_default().seconds;
+    let particles = sim.particles().len();
+    Ok(BenchReport {
+        particles,
+        steps,
+        wall_time_s: wall,
+        particle_steps_per_s: particles as f64 * steps as f64 / wall,
+        threads: rayon::current_num_threads(),
+        backend: "cpu",
+        seconds_per_set: SetSeconds {
+            broadphase: t[StepSystems::Broadphase as usize],
+            contact: t[StepSystems::Contact as usize],
+            wall: t[StepSystems::Wall as usize],
+            integrate: t[StepSystems::Integrate as usize],
+            sample: t[StepSystems::Sample as usize],
+        },
+    })
+}

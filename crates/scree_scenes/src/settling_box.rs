@@ -1,0 +1,155 @@
+//! A box of spheres settling under gravity: the throughput and determinism scene.
+//!
+//! `particles` spheres start on a jittered cubic lattice (spacing 1.1 d, seeded jitter of
+//! 0.04 d) filling the box from the floor up, at rest, and fall under gravity onto the floor.
+//! Every axis has two walls, except the axes named in `periodic`.
+
+use std::any::Any;
+
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+use scree_broadphase::PeriodicBox;
+use scree_config::{Scene, SceneConfig, SceneRegistration, SceneSetup};
+use scree_core::{ConfigError, ConfigResult, ParticleInit, Particles, Real, Vec3};
+use scree_walls::{Wall, WallMotion, WallShape};
+use serde::{Deserialize, Serialize};
+
+/// Steps per collision of the default time step of a settling box.
+pub const DEFAULT_STEPS_PER_COLLISION: Real = 50.0;
+
+/// `[scene] type = "box"`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SettlingBox {
+    /// Inner size of the box along x, y, z, m; it spans [0, size] on each axis.
+    pub size: [Real; 3],
+    /// Number of spheres.
+    pub particles: usize,
+    /// Axes without walls that wrap around instead (`"x"`, `"y"`, `"z"`).
+    #[serde(default)]
+    pub periodic: Vec<String>,
+    /// Gravitational acceleration, m/s².
+    #[serde(default = "default_gravity")]
+    pub gravity: [Real; 3],
+}
+
+fn default_gravity() -> [Real; 3] {
+    [0.0, -9.81, 0.0]
+}
+
+inventory::submit! {
+    SceneRegistration { name: "box", summary: "spheres settling under gravity in a box (throughput, determinism)" }
+}
+
+impl SettlingBox {
+    fn periodic_axes(&self) -> ConfigResult<[bool; 3]> {
+        let mut axes = [false; 3];
+        for name in &self.periodic {
+            let k = ["x", "y", "z"]
+                .iter()
+                .position(|a| a == name)
+                .ok_or_else(|| ConfigError::Invalid {
+                    key: "scene.periodic".into(),
+                    message: format!("unknown axis `{name}`; use \"x\", \"y\" or \"z\""),
+                })?;
+            axes[k] = true;
+        }
+        Ok(axes)
+    }
+
+    /// Lattice sites per axis for spacing `s`, m.
+    fn sites(&self, s: Real) -> [usize; 3] {
+        self.size.map(|l| (l / s).floor().max(0.0) as usize)
+    }
+}
+
+#[typetag::serde(name = "box")]
+impl Scene for SettlingBox {
+    fn validate(&self, config: &SceneConfig) -> ConfigResult<Vec<String>> {
+        for (k, l) in self.size.iter().enumerate() {
+            ConfigError::check_positive(&format!("scene.size[{k}]"), *l, "m")?;
+        }
+        self.periodic_axes()?;
+        let sites = self.sites(1.1 * config.particles.diameter);
+        let capacity = sites.iter().product::<usize>();
+        if self.particles == 0 || self.particles > capacity {
+            return Err(ConfigError::OutOfRange {
+                key: "scene.particles".into(),
+                value: self.particles as Real,
+                allowed: format!(
+                    "1 ≤ value ≤ {capacity} (lattice sites of spacing 1.1 d in the box)"
+                ),
+                unit: "particles".into(),
+            });
+        }
+        Ok(Vec::new())
+    }
+
+    fn setup(&self, config: &SceneConfig) -> ConfigResult<SceneSetup> {
+        let d = config.particles.diameter;
+        let s = 1.1 * d;
+        let [nx, _, nz] = self.sites(s);
+        let mut rng = Pcg64::seed_from_u64(config.seed);
+        let mut particles = Particles::default();
+        for k in 0..self.particles {
+            let (ix, iz, iy) = (k % nx, (k / nx) % nz, k / (nx * nz));
+            let jitter = Vec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            let site = Vec3::new(ix as Real + 0.5, iy as Real + 0.5, iz as Real + 0.5) * s;
+            particles.push(ParticleInit {
+                position: site + 0.04 * d * jitter,
+                velocity: Vec3::ZERO,
+                angular_velocity: Vec3::ZERO,
+                radius: 0.5 * d,
+                density: config.particles.density,
+            });
+        }
+        let periodic = self.periodic_axes()?;
+        let mut walls = Vec::new();
+        let mut axes = [None; 3];
+        for (k, name) in ["x", "y", "z"].iter().enumerate() {
+            if periodic[k] {
+                axes[k] = Some((0.0, self.size[k]));
+                continue;
+            }
+            let normal = Vec3::AXES[k];
+            for (side, point, n) in [
+                ("low", Vec3::ZERO, normal),
+                ("high", normal * self.size[k], -normal),
+            ] {
+                walls.push(Wall {
+                    name: format!("{name}_{side}"),
+                    shape: WallShape::Plane { point, normal: n },
+                    motion: WallMotion::default(),
+                });
+            }
+        }
+        Ok(SceneSetup {
+            particles,
+            walls,
+            gravity: Vec3::from(self.gravity),
+            periodic: PeriodicBox { axes },
+        })
+    }
+
+    fn impact_speed(&self, config: &SceneConfig) -> Real {
+        // Free fall from the top of the box.
+        let h = self.sites(1.1 * config.particles.diameter)[1] as Real
+            * 1.1
+            * config.particles.diameter;
+        (2.0 * Vec3::from(self.gravity).length() * h.min(self.size[1]))
+            .sqrt()
+            .max(0.01)
+    }
+
+    fn default_dt(&self, config: &SceneConfig) -> Real {
+        scree_engine::collision_time(config) / DEFAULT_STEPS_PER_COLLISION
+    }
+
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+}
