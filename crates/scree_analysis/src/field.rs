@@ -226,7 +226,11 @@ impl FieldGrid {
     /// Median solid fraction of the cells that hold any particle (dimensionless), or `None`
     /// when no cell does.
     pub fn median_filled_solid_fraction(&self) -> Option<Real> {
-        median(self.cells().filter(|c| c.count > 0.0).map(|c| c.solid_fraction))
+        median(
+            self.cells()
+                .filter(|c| c.count > 0.0)
+                .map(|c| c.solid_fraction),
+        )
     }
 
     /// Median mean count per snapshot of the cells that hold any particle, or `None`.

@@ -10,7 +10,10 @@ use crate::{CentreLineProfile, DrumMetrics, FieldGrid};
 
 /// `path` with `suffix` appended to its file name (`field.csv` → `field.csv.tmp`).
 pub(crate) fn sibling(path: &Path, suffix: &str) -> PathBuf {
-    let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    let mut name = path
+        .file_name()
+        .map(|n| n.to_os_string())
+        .unwrap_or_default();
     name.push(suffix);
     path.with_file_name(name)
 }
@@ -38,9 +41,8 @@ pub fn write_field_csv(
     radius: Real,
 ) -> io::Result<()> {
     let wr = omega_z.abs() * radius;
-    let mut s = String::from(
-        "x,y,u,v,speed,count,solid_fraction,x_over_r,y_over_r,u_over_wr,v_over_wr\n",
-    );
+    let mut s =
+        String::from("x,y,u,v,speed,count,solid_fraction,x_over_r,y_over_r,u_over_wr,v_over_wr\n");
     for c in field.cells().filter(|c| c.count > 0.0) {
         let _ = writeln!(
             s,

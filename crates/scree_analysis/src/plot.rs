@@ -33,7 +33,11 @@ fn speed_colour(t: Real) -> RGBColor {
         (0.8, [253.0, 141.0, 60.0]),
         (1.0, [215.0, 48.0, 31.0]),
     ];
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let k = STOPS.iter().position(|s| s.0 >= t).unwrap_or(4).max(1);
     let ((t0, c0), (t1, c1)) = (STOPS[k - 1], STOPS[k]);
     let w = (t - t0) / (t1 - t0);
@@ -101,7 +105,9 @@ fn draw_field(
 
     let cells: Vec<_> = field
         .cells()
-        .filter(|c| c.count > 0.0 && DVec2::new(c.x, c.y).length() <= radius + 0.5 * field.cell_size())
+        .filter(|c| {
+            c.count > 0.0 && DVec2::new(c.x, c.y).length() <= radius + 0.5 * field.cell_size()
+        })
         .collect();
     let vmax = cells.iter().map(|c| c.speed).fold(0.0, Real::max);
     let vmax = if vmax > 0.0 { vmax } else { 1.0 };
@@ -152,7 +158,10 @@ fn draw_field(
             };
             let (w1, w2) = (wing(0.45), wing(-0.45));
             chart.draw_series([
-                PathElement::new(vec![(base.x, base.y), (tip.x, tip.y)], BLACK.stroke_width(1)),
+                PathElement::new(
+                    vec![(base.x, base.y), (tip.x, tip.y)],
+                    BLACK.stroke_width(1),
+                ),
                 PathElement::new(
                     vec![(w1.x, w1.y), (tip.x, tip.y), (w2.x, w2.y)],
                     BLACK.stroke_width(1),
@@ -186,7 +195,11 @@ fn equal_aspect_chart<'a, 'b>(
     text: bool,
     lim: Real,
 ) -> Result<
-    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    ChartContext<
+        'a,
+        BitMapBackend<'b>,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
     Box<dyn Error>,
 > {
     let build = |xl: Real, yl: Real| {
@@ -207,7 +220,11 @@ fn equal_aspect_chart<'a, 'b>(
     Ok(build(xl, yl)?)
 }
 
-fn draw_colour_bar(area: &DrawingArea<BitMapBackend<'_>, Shift>, text: bool, vmax: Real) -> PlotResult {
+fn draw_colour_bar(
+    area: &DrawingArea<BitMapBackend<'_>, Shift>,
+    text: bool,
+    vmax: Real,
+) -> PlotResult {
     let mut chart = ChartBuilder::on(area)
         .margin_top(60)
         .margin_bottom(80)
@@ -232,7 +249,10 @@ fn draw_colour_bar(area: &DrawingArea<BitMapBackend<'_>, Shift>, text: bool, vma
             speed_colour(0.5 * (a + b)).filled(),
         )
     }))?;
-    chart.draw_series([Rectangle::new([(0.0, 0.0), (1.0, vmax)], BLACK.stroke_width(1))])?;
+    chart.draw_series([Rectangle::new(
+        [(0.0, 0.0), (1.0, vmax)],
+        BLACK.stroke_width(1),
+    )])?;
     Ok(())
 }
 
@@ -247,10 +267,14 @@ fn draw_profile(path: &Path, text: bool, profile: &CentreLineProfile) -> PlotRes
     let pts: Vec<(Real, Real)> = profile.filled().map(|p| (p.u_s, -p.depth)).collect();
     let (mut umin, mut umax) = pts
         .iter()
-        .fold((0.0, 0.0), |(lo, hi): (Real, Real), &(u, _)| (lo.min(u), hi.max(u)));
-    let (mut hmin, mut hmax) = pts.iter().fold((0.0, 0.0), |(lo, hi): (Real, Real), &(_, y)| {
-        (lo.min(y), hi.max(y))
-    });
+        .fold((0.0, 0.0), |(lo, hi): (Real, Real), &(u, _)| {
+            (lo.min(u), hi.max(u))
+        });
+    let (mut hmin, mut hmax) = pts
+        .iter()
+        .fold((0.0, 0.0), |(lo, hi): (Real, Real), &(_, y)| {
+            (lo.min(y), hi.max(y))
+        });
     if umax - umin <= 0.0 {
         (umin, umax) = (-1.0, 1.0);
     }

@@ -59,7 +59,11 @@ impl FreeSurface {
             Some(t) => t,
             None => match field.median_filled_solid_fraction() {
                 Some(m) if m > 0.0 => 0.5 * m,
-                _ => return Err(AnalysisError::NoFreeSurface { threshold: Real::NAN }),
+                _ => {
+                    return Err(AnalysisError::NoFreeSurface {
+                        threshold: Real::NAN,
+                    });
+                }
             },
         };
         let n = field.cells_per_side();

@@ -9,6 +9,7 @@
 //! every value with a message that names the key, the value, the allowed range and the unit.
 
 mod overrides;
+mod particles;
 mod scene;
 
 use std::path::Path;
@@ -20,6 +21,7 @@ use scree_walls::Wall;
 use serde::{Deserialize, Serialize};
 
 pub use overrides::apply_override;
+pub use particles::{ParticlesConfig, SizeDistribution};
 pub use scene::{Scene, SceneRegistration, SceneSetup, registered_scenes};
 
 /// A whole scene file.
@@ -48,30 +50,6 @@ pub struct SceneConfig {
 
 fn default_seed() -> u64 {
     1
-}
-
-/// `[particles]`: the granular material.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ParticlesConfig {
-    /// Sphere diameter, m.
-    pub diameter: Real,
-    /// Material density, kg/m³.
-    pub density: Real,
-}
-
-impl ParticlesConfig {
-    /// Checks sizes and density.
-    pub fn validate(&self) -> ConfigResult<()> {
-        ConfigError::check_positive("particles.diameter", self.diameter, "m")?;
-        ConfigError::check_positive("particles.density", self.density, "kg/m^3")?;
-        Ok(())
-    }
-
-    /// Mass of one sphere, kg.
-    pub fn mass(&self) -> Real {
-        self.density * scree_core::PI / 6.0 * self.diameter.powi(3)
-    }
 }
 
 /// `[time]`: the time step.

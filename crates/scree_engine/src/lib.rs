@@ -57,7 +57,7 @@ pub fn resolve_dt(config: &SceneConfig) -> ConfigResult<Real> {
 /// Duration of a particle–particle collision of the configured spheres at the scene's impact
 /// speed, s.
 pub fn collision_time(config: &SceneConfig) -> Real {
-    let d = config.particles.diameter;
+    let d = config.particles.mean_diameter();
     let m = config.particles.mass();
     config
         .contact

@@ -50,13 +50,21 @@ inventory::submit! {
 
 impl ImpactScene {
     fn radius(config: &SceneConfig) -> Real {
-        0.5 * config.particles.diameter
+        0.5 * config.particles.mean_diameter()
     }
 }
 
 #[typetag::serde(name = "impact")]
 impl Scene for ImpactScene {
-    fn validate(&self, _config: &SceneConfig) -> ConfigResult<Vec<String>> {
+    fn validate(&self, config: &SceneConfig) -> ConfigResult<Vec<String>> {
+        if config.particles.diameter.is_none() {
+            return Err(ConfigError::Invalid {
+                key: "particles.diameter".into(),
+                message:
+                    "an impact is between equal spheres: give `diameter`, not a size distribution"
+                        .into(),
+            });
+        }
         ConfigError::check_positive("scene.speed", self.speed, "m/s")?;
         ConfigError::check_range(
             "scene.angle_deg",

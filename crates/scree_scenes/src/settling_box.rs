@@ -1,7 +1,7 @@
 //! A box of spheres settling under gravity: the throughput and determinism scene.
 //!
-//! `particles` spheres start on a jittered cubic lattice (spacing 1.1 d, seeded jitter of
-//! 0.04 d) filling the box from the floor up, at rest, and fall under gravity onto the floor.
+//! `particles` spheres start on a jittered cubic lattice (spacing 1.1 × the largest diameter d,
+//! seeded jitter of 0.04 d; diameters drawn from `[particles]`) filling the box from the floor up, at rest, and fall under gravity onto the floor.
 //! Every axis has two walls, except the axes named in `periodic`.
 
 use std::any::Any;
@@ -70,7 +70,7 @@ impl Scene for SettlingBox {
             ConfigError::check_positive(&format!("scene.size[{k}]"), *l, "m")?;
         }
         self.periodic_axes()?;
-        let sites = self.sites(1.1 * config.particles.diameter);
+        let sites = self.sites(1.1 * config.particles.max_diameter());
         let capacity = sites.iter().product::<usize>();
         if self.particles == 0 || self.particles > capacity {
             return Err(ConfigError::OutOfRange {
@@ -86,7 +86,7 @@ impl Scene for SettlingBox {
     }
 
     fn setup(&self, config: &SceneConfig) -> ConfigResult<SceneSetup> {
-        let d = config.particles.diameter;
+        let d = config.particles.max_diameter();
         let s = 1.1 * d;
         let [nx, _, nz] = self.sites(s);
         let mut rng = Pcg64::seed_from_u64(config.seed);
@@ -103,7 +103,7 @@ impl Scene for SettlingBox {
                 position: site + 0.04 * d * jitter,
                 velocity: Vec3::ZERO,
                 angular_velocity: Vec3::ZERO,
-                radius: 0.5 * d,
+                radius: 0.5 * config.particles.sample_diameter(&mut rng),
                 density: config.particles.density,
             });
         }
@@ -137,9 +137,9 @@ impl Scene for SettlingBox {
 
     fn impact_speed(&self, config: &SceneConfig) -> Real {
         // Free fall from the top of the box.
-        let h = self.sites(1.1 * config.particles.diameter)[1] as Real
+        let h = self.sites(1.1 * config.particles.max_diameter())[1] as Real
             * 1.1
-            * config.particles.diameter;
+            * config.particles.max_diameter();
         (2.0 * Vec3::from(self.gravity).length() * h.min(self.size[1]))
             .sqrt()
             .max(0.01)
