@@ -5,7 +5,7 @@ use serde::Serialize;
 
 use crate::{
     AnalysisError, CentreLine, CentreLineProfile, FieldGrid, FluxBalance, SurfaceFit, fit_surface,
-    solid_body_check,
+    flux_balance, solid_body_check,
 };
 
 /// Chord fraction used by [`analyse`] for the free-surface fit: the central half.
@@ -114,7 +114,7 @@ pub fn analyse_full(
     let profile = line.profile(field);
     let thickness = profile.flowing_layer_thickness()?;
     let max_u = profile.max_surface_velocity()?;
-    let flux = profile.flux_balance()?;
+    let flux = flux_balance(field, &line)?;
     let min_count = 0.5 * field.median_filled_count().unwrap_or(0.0);
     let passive = solid_body_check(
         field,

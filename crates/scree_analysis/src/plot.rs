@@ -18,6 +18,19 @@ use crate::{CentreLine, CentreLineProfile, FieldGrid, SurfaceFit};
 
 type PlotResult = Result<(), Box<dyn Error>>;
 
+/// Tick label with `decimals` decimals and no "−0".
+fn tick(v: Real, decimals: usize) -> String {
+    let s = format!("{v:.decimals$}");
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        s.trim_start_matches('-').to_string()
+    } else {
+        s
+    }
+}
+
 /// Size of [`plot_field_png`] images, pixels.
 pub const FIELD_PNG_SIZE: (u32, u32) = (900, 900);
 /// Size of [`plot_profile_png`] images, pixels.
@@ -65,7 +78,8 @@ fn render_atomic(path: &Path, draw: impl Fn(&Path, bool) -> PlotResult) -> io::R
 /// Plots the field of the drum of `radius` (m): cell speed |u| as a colour map inside the drum
 /// circle, mean-velocity arrows on a coarser lattice, the fitted free surface (blue) and the
 /// centre line (green), with a colour bar (m/s) and a title giving the angle and `omega_z`
-/// (rad/s). 900 × 900 px PNG, written atomically.
+/// (rad/s). 900 × 900 px PNG, written atomically (to `<path>.tmp.png`, then renamed: the
+/// encoder picks the format from the extension).
 pub fn plot_field_png(
     path: impl AsRef<Path>,
     field: &FieldGrid,
@@ -121,6 +135,8 @@ fn draw_field(
             .disable_mesh()
             .x_desc("x (m)")
             .y_desc("y (m)")
+            .x_label_formatter(&|v| tick(*v, 3))
+            .y_label_formatter(&|v| tick(*v, 3))
             .label_style(("sans-serif", 14))
             .draw()?;
     }
@@ -237,7 +253,7 @@ fn draw_colour_bar(
             .disable_mesh()
             .disable_x_axis()
             .y_labels(6)
-            .y_label_formatter(&|v| format!("{v:.3}"))
+            .y_label_formatter(&|v| tick(*v, 3))
             .label_style(("sans-serif", 13))
             .draw()?;
     }
@@ -258,7 +274,8 @@ fn draw_colour_bar(
 
 /// Plots the centre-line profile: streamwise velocity u_s (m/s, positive downslope) against depth
 /// below the free surface (m, increasing downwards), with the surface (depth 0), u_s = 0 and the
-/// zero-velocity depth marked. 700 × 500 px PNG, written atomically.
+/// zero-velocity depth marked. 700 × 500 px PNG, written atomically (to `<path>.tmp.png`,
+/// then renamed).
 pub fn plot_profile_png(path: impl AsRef<Path>, profile: &CentreLineProfile) -> io::Result<()> {
     render_atomic(path.as_ref(), |p, text| draw_profile(p, text, profile))
 }
@@ -284,9 +301,17 @@ fn draw_profile(path: &Path, text: bool, profile: &CentreLineProfile) -> PlotRes
     let (du, dh) = (0.05 * (umax - umin), 0.05 * (hmax - hmin));
     let root = BitMapBackend::new(path, PROFILE_PNG_SIZE).into_drawing_area();
     root.fill(&WHITE)?;
+    let thickness = profile.flowing_layer_thickness().ok();
+    let caption = match thickness {
+        Some(h) => format!(
+            "centre-line profile: flowing layer {:.1} mm (red), surface (blue)",
+            1e3 * h
+        ),
+        None => "centre-line profile: no zero-velocity depth found".to_string(),
+    };
     let mut chart = ChartBuilder::on(&root)
         .margin(15)
-        .caption_if(text, "centre-line profile")
+        .caption_if(text, &caption)
         .x_label_area_size(if text { 45 } else { 0 })
         .y_label_area_size(if text { 70 } else { 0 })
         .build_cartesian_2d((umin - du)..(umax + du), (hmin - dh)..(hmax + dh))?;
@@ -295,7 +320,8 @@ fn draw_profile(path: &Path, text: bool, profile: &CentreLineProfile) -> PlotRes
             .configure_mesh()
             .x_desc("streamwise velocity u_s (m/s, + downslope)")
             .y_desc("depth below free surface (m)")
-            .y_label_formatter(&|v| format!("{:.3}", -v))
+            .x_label_formatter(&|v| tick(*v, 2))
+            .y_label_formatter(&|v| tick(-*v, 3))
             .label_style(("sans-serif", 14))
             .draw()?;
     }
@@ -308,7 +334,7 @@ fn draw_profile(path: &Path, text: bool, profile: &CentreLineProfile) -> PlotRes
         [(umin - du, 0.0), (umax + du, 0.0)],
         BLUE.stroke_width(2),
     ))?;
-    if let Ok(h) = profile.flowing_layer_thickness() {
+    if let Some(h) = thickness {
         chart.draw_series(LineSeries::new(
             [(umin - du, -h), (umax + du, -h)],
             RED.stroke_width(2),

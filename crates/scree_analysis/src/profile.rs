@@ -51,8 +51,10 @@ pub struct ProfilePoint {
 pub struct CentreLineProfile {
     /// The line sampled.
     pub line: CentreLine,
-    /// Sample spacing along the line (the grid's cell size), m.
+    /// Sample spacing along the line (the grid's cell size unless chosen), m.
     pub step: Real,
+    /// Cell size of the grid sampled, m.
+    pub cell: Real,
     /// Samples by increasing depth, empty ones (count 0) included.
     pub points: Vec<ProfilePoint>,
 }
@@ -95,12 +97,20 @@ impl CentreLine {
 
     /// Samples `field` along the line, one cell size apart, wherever the line runs over the grid.
     pub fn profile(&self, field: &FieldGrid) -> CentreLineProfile {
-        let step = field.cell_size();
-        let reach = field.cells_per_side() as Real * step * 0.5 * std::f64::consts::SQRT_2;
-        // Line coordinate ρ from the centre along into_bed: ρ = depth + centre_depth.
+        self.profile_with_step(field, field.cell_size())
+    }
+
+    /// Samples `field` along the line every `step` (m, > 0; one sample at depth 0), wherever the
+    /// line runs over the grid. Panics unless `step` is positive.
+    pub fn profile_with_step(&self, field: &FieldGrid, step: Real) -> CentreLineProfile {
+        assert!(step > 0.0, "profile step must be positive (m), got {step}");
+        // Half-diagonal of the grid, m: the line leaves the grid within it of the centre.
+        let reach =
+            field.cells_per_side() as Real * field.cell_size() * 0.5 * std::f64::consts::SQRT_2;
+        // Line coordinate ρ from the centre along into_bed: depth = ρ + centre_depth.
         let c0 = self.centre_depth();
-        let k_lo = ((-reach - c0) / step).ceil() as i64;
-        let k_hi = ((reach - c0) / step).floor() as i64;
+        let k_lo = ((-reach + c0) / step).ceil() as i64;
+        let k_hi = ((reach + c0) / step).floor() as i64;
         let points = (k_lo..=k_hi)
             .map(|k| {
                 let depth = k as Real * step;
@@ -122,6 +132,7 @@ impl CentreLine {
         CentreLineProfile {
             line: *self,
             step,
+            cell: field.cell_size(),
             points,
         }
     }
@@ -137,13 +148,13 @@ impl CentreLineProfile {
     /// sample after it) and the interpolated zero-velocity depth, m.
     fn layer(&self) -> Result<(usize, usize, Real), AnalysisError> {
         let filled: Vec<usize> = (0..self.points.len())
-            .filter(|&i| self.points[i].count > 0.0 && self.points[i].depth >= -1.5 * self.step)
+            .filter(|&i| self.points[i].count > 0.0 && self.points[i].depth >= -1.5 * self.cell)
             .collect();
         // The layer must start at the surface: within two cells below it.
         let start = filled
             .iter()
             .copied()
-            .take_while(|&i| self.points[i].depth <= 2.0 * self.step + 1e-12)
+            .take_while(|&i| self.points[i].depth <= 2.0 * self.cell + 1e-12)
             .find(|&i| self.points[i].u_s > 0.0);
         let Some(start) = start else {
             let surface_velocity = filled
@@ -230,8 +241,14 @@ impl CentreLineProfile {
     }
 }
 
-/// Flux balance across the centre line `line` of `field`: samples the profile and integrates
-/// φ·u_s above and below the zero-velocity depth (see [`CentreLineProfile::flux_balance`]).
+/// Sub-sample spacing of [`flux_balance`], in cell sizes: the bilinear field varies within a
+/// cell, and the flux integral over it converges only with samples finer than the cells.
+pub const FLUX_SUBSTEP: Real = 0.25;
+
+/// Flux balance across the centre line `line` of `field`: samples the field every
+/// [`FLUX_SUBSTEP`] cells along the line and integrates φ·u_s above and below the
+/// zero-velocity depth (see [`CentreLineProfile::flux_balance`]).
 pub fn flux_balance(field: &FieldGrid, line: &CentreLine) -> Result<FluxBalance, AnalysisError> {
-    line.profile(field).flux_balance()
+    line.profile_with_step(field, FLUX_SUBSTEP * field.cell_size())
+        .flux_balance()
 }

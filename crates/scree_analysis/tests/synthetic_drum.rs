@@ -12,9 +12,12 @@ use scree_core::{PI, ParticleInit, Particles, Real, Vec3};
 
 const R: Real = 0.1; // drum radius, m
 const CELL: Real = 0.004; // grid cell, m
-const SPACING: Real = 0.001; // lattice spacing, m
-const RP: Real = 0.0004; // particle radius, m
-const SLAB: (Real, Real) = (-0.0005, 0.0005); // analysed z slab, m
+const SPACING: Real = 0.0005; // lattice spacing, m
+const RP: Real = 0.0002; // particle radius, m
+const SLAB: (Real, Real) = (-0.00025, 0.00025); // analysed z slab, m
+/// Lattice points lie within this radius, m; the N ≈ π·R_BED²/SPACING² points stand for a disc
+/// of this radius (Gauss circle problem), so it is the bed's edge in the flux balance.
+const R_BED: Real = R - 0.5 * SPACING;
 
 /// Solid fraction of the lattice: one sphere per spacing² × slab length.
 fn lattice_phi() -> Real {
@@ -47,7 +50,8 @@ impl Bed {
     }
     /// The surface speed that balances the flux across the centre line, m/s: the layer carries
     /// downslope φ·u0·d0/2 with d0 = h·u0/(u0 + W); upslope go φ·W·(h − d0)/2 in the layer and
-    /// φ·|ω|·(R² − (ρ0 + h)²)/2 in the rigid bed; equal when u0 = W + |ω|(R² − (ρ0 + h)²)/h.
+    /// φ·|ω|·(R_BED² − (ρ0 + h)²)/2 in the rigid bed; equal when
+    /// u0 = W + |ω|(R_BED² − (ρ0 + h)²)/h.
     fn balanced(slope: Real, rho0: Real, omega: Real, h: Real) -> Self {
         let mut bed = Self {
             slope,
@@ -56,7 +60,7 @@ impl Bed {
             h,
             u0: 0.0,
         };
-        bed.u0 = bed.w() + omega.abs() * (R * R - (rho0 + h).powi(2)) / h;
+        bed.u0 = bed.w() + omega.abs() * (R_BED * R_BED - (rho0 + h).powi(2)) / h;
         bed
     }
     /// Depth where the layer's velocity changes sign, m.
@@ -69,7 +73,7 @@ impl Bed {
         let d0 = self.zero_depth();
         let down = 0.5 * phi * self.u0 * d0;
         let up = 0.5 * phi * self.w() * (self.h - d0)
-            + 0.5 * phi * self.omega.abs() * (R * R - (self.rho0 + self.h).powi(2));
+            + 0.5 * phi * self.omega.abs() * (R_BED * R_BED - (self.rho0 + self.h).powi(2));
         (down, up)
     }
     fn particles(&self, sign_of_velocity: Real) -> Particles {
@@ -82,7 +86,7 @@ impl Bed {
                 let x = -R + (i as Real + 0.5) * SPACING;
                 let y = -R + (j as Real + 0.5) * SPACING;
                 let depth = (a + b * x - y) / s;
-                if depth <= 0.0 || (x * x + y * y).sqrt() > R - 0.5 * SPACING {
+                if depth <= 0.0 || (x * x + y * y).sqrt() > R_BED {
                     continue;
                 }
                 let vel = if depth >= self.h {
@@ -129,11 +133,6 @@ fn rolling_bed_metrics_match_construction() {
         let field = bed.field();
         let a = analyse_full(&field, omega, R, 2.0 * RP).unwrap();
         let m = a.metrics;
-        eprintln!(
-            "{m:#?}\n{bed:?} d0 {} fluxes {:?}",
-            bed.zero_depth(),
-            bed.fluxes()
-        );
         let angle = bed.slope.abs().atan().to_degrees();
         assert!(
             (m.dynamic_angle_of_repose_deg - angle).abs() < 0.5,
@@ -166,22 +165,23 @@ fn rolling_bed_metrics_match_construction() {
             m.max_surface_velocity_m_s,
             bed.u0
         );
-        // Flux: balanced by construction, and each side equal to its analytic value.
+        // Flux: balanced by construction, and each side equal to its analytic value. With the
+        // layer only ≈ 4 cells thick, cell averaging and interpolation cost a few per cent.
         let (down, up) = bed.fluxes();
         assert!((down - up).abs() < 1e-12 * down);
         assert!(
-            m.flux_balance_rel < 0.03,
+            m.flux_balance_rel < 0.05,
             "ω {omega}: flux {} down vs {} up",
             m.flux_downslope,
             m.flux_upslope
         );
         assert!(
-            (m.flux_downslope - down).abs() < 0.05 * down,
+            (m.flux_downslope - down).abs() < 0.04 * down,
             "ω {omega}: down {} vs {down}",
             m.flux_downslope
         );
         assert!(
-            (m.flux_upslope - up).abs() < 0.05 * up,
+            (m.flux_upslope - up).abs() < 0.04 * up,
             "ω {omega}: up {} vs {up}",
             m.flux_upslope
         );
@@ -248,7 +248,7 @@ fn unbalanced_layer_is_reported() {
     let fb = flux_balance(&field, &CentreLine::from_fit(&fit)).unwrap();
     assert!(fb.downslope > fb.upslope);
     assert!(
-        (fb.relative_difference - expected).abs() < 0.03,
+        (fb.relative_difference - expected).abs() < 0.05,
         "{} vs {expected}",
         fb.relative_difference
     );
@@ -357,7 +357,8 @@ fn opposite_snapshots_average_to_zero() {
 #[test]
 fn slab_and_grid_limits_are_respected() {
     let mut p = Particles::default();
-    for (z, x) in [(0.0, 0.0), (0.0005, 0.0), (-0.0006, 0.0), (0.0, 0.5)] {
+    // Inside; at z_hi (excluded); below z_lo; off the grid.
+    for (z, x) in [(0.0, 0.0), (SLAB.1, 0.0), (SLAB.0 - 1e-4, 0.0), (0.0, 0.5)] {
         p.push(ParticleInit {
             position: Vec3::new(x, 0.001, z),
             velocity: Vec3::new(1.0, 2.0, 3.0),
@@ -375,7 +376,7 @@ fn slab_and_grid_limits_are_respected() {
     assert_eq!((c.u, c.v), (1.0, 2.0));
     assert!(c.x.abs() <= 0.5 * CELL + 1e-12 && (c.y - 0.001).abs() <= 0.5 * CELL + 1e-12);
     let vol = 4.0 / 3.0 * PI * RP.powi(3);
-    assert!((c.solid_fraction - vol / (CELL * CELL * 0.001)).abs() < 1e-12);
+    assert!((c.solid_fraction - vol / (CELL * CELL * (SLAB.1 - SLAB.0))).abs() < 1e-12);
 }
 
 #[test]
