@@ -11,6 +11,10 @@ use crate::{
 /// Chord fraction used by [`analyse`] for the free-surface fit: the central half.
 pub const DEFAULT_CHORD_FRACTION: Real = 0.5;
 
+/// Cells deeper than this many flowing-layer thicknesses below the surface count as the
+/// passive bed in [`analyse`]'s solid-body check.
+pub const PASSIVE_DEPTH_OVER_LAYER: Real = 1.5;
+
 /// What [`analyse`] yields for one time-averaged drum field.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct DrumMetrics {
@@ -67,7 +71,7 @@ pub struct DrumAnalysis {
 
 /// Analyses a time-averaged drum field: fits the free surface (central half of the chord),
 /// samples the centre line, measures the flowing layer and the flux balance, and checks solid
-/// body rotation of the passive bed (cells more than 3 × max(layer thickness, diameter) below
+/// body rotation of the passive bed (cells more than [`PASSIVE_DEPTH_OVER_LAYER`] × max(layer thickness, diameter) below
 /// the surface, two cells inside the wall, at least half the median filled-cell count).
 ///
 /// `omega_z`: drum angular velocity about +z, rad/s (signed); `radius`: drum radius, m;
@@ -121,7 +125,7 @@ pub fn analyse_full(
         &fit,
         omega_z,
         radius,
-        thickness.max(particle_diameter),
+        PASSIVE_DEPTH_OVER_LAYER * thickness.max(particle_diameter),
         min_count,
     );
     let metrics = DrumMetrics {

@@ -21,7 +21,7 @@ pub struct SolidBodyCheck {
 /// rotation ω×r of the drum (`omega_z`, rad/s, about +z).
 ///
 /// A cell is used when its mean count per snapshot is at least `min_count`, its centre lies more
-/// than 3 × `layer_thickness` (m) below the fitted surface `fit`, and at least two cell sizes
+/// than `min_depth` (m) below the fitted surface `fit`, and at least two cell sizes
 /// inside the wall of the drum of `radius` (m). r is the mean position of the particles binned
 /// in the cell (so a partly filled cell is compared where its particles are). Returns `None`
 /// when no cell qualifies or ω = 0.
@@ -30,7 +30,7 @@ pub fn solid_body_check(
     fit: &SurfaceFit,
     omega_z: Real,
     radius: Real,
-    layer_thickness: Real,
+    min_depth: Real,
     min_count: Real,
 ) -> Option<SolidBodyCheck> {
     if omega_z == 0.0 || !omega_z.is_finite() {
@@ -42,7 +42,7 @@ pub fn solid_body_check(
         let centre = DVec2::new(cell.x, cell.y);
         if cell.count <= 0.0
             || cell.count < min_count
-            || fit.depth_below(centre) <= 3.0 * layer_thickness
+            || fit.depth_below(centre) <= min_depth
             || centre.length() > radius - 2.0 * c
         {
             continue;

@@ -227,8 +227,8 @@ fn solid_body_error_sees_a_slipping_bed() {
     let mut field = FieldGrid::new(R, CELL);
     field.accumulate(&p, SLAB);
     let fit = fit_surface(&field, 0.5).unwrap();
-    let check =
-        scree_analysis::solid_body_check(&field, &fit, 2.0, R, bed.h, 1.0).expect("passive cells");
+    let check = scree_analysis::solid_body_check(&field, &fit, 2.0, R, 3.0 * bed.h, 1.0)
+        .expect("passive cells");
     assert!(
         (check.mean_relative_error - 0.1).abs() < 1e-9,
         "{}",

@@ -10,6 +10,9 @@ use crate::BroadphaseConfig;
 use crate::grid::Grid;
 use crate::settings::CELL_MARGIN;
 
+/// Particles per rayon task of the per-step skin check: cheap work, so large tasks.
+const SKIN_CHECKS_PER_TASK: usize = 16384;
+
 /// Slots per rayon work item when building rows. Fixed, so that the work split (and hence the
 /// result) does not depend on the number of threads.
 const ROW_CHUNK: usize = 256;
@@ -118,6 +121,7 @@ impl NeighborList {
             .par_iter()
             .zip(particles.id.par_iter())
             .zip(self.reference.par_iter().zip(self.ids_at_build.par_iter()))
+            .with_min_len(SKIN_CHECKS_PER_TASK)
             .any(|((p, id), (r, rid))| {
                 let moved = (p.truncate() - r.truncate()).length() + (p.w - r.w).max(0.0);
                 id != rid || moved > half

@@ -3,6 +3,7 @@
 use std::fmt;
 use std::time::Instant;
 
+use scree_broadphase::NeighborList;
 use scree_config::SceneConfig;
 use scree_core::{ConfigResult, StepSystems};
 use scree_engine::Simulation;
@@ -38,6 +39,10 @@ pub struct BenchReport {
     pub threads: usize,
     /// Backend that ran the steps.
     pub backend: &'static str,
+    /// Candidate pairs of the neighbour list at the end.
+    pub candidate_pairs: usize,
+    /// Neighbour-list rebuilds during the timed steps.
+    pub rebuilds: u64,
     /// Wall-clock seconds per set.
     pub seconds_per_set: SetSeconds,
 }
@@ -75,6 +80,7 @@ impl fmt::Display for BenchReport {
 pub fn run(config: &SceneConfig, steps: u64) -> ConfigResult<BenchReport> {
     let mut sim = Simulation::new(config)?;
     sim.step(); // first neighbour-list build and allocations, not timed
+    let rebuilds_before = sim.world.resource::<NeighborList>().rebuilds;
     sim.start_timing();
     let start = Instant::now();
     sim.run(steps);
@@ -88,6 +94,8 @@ pub fn run(config: &SceneConfig, steps: u64) -> ConfigResult<BenchReport> {
         particle_steps_per_s: particles as f64 * steps as f64 / wall,
         threads: rayon::current_num_threads(),
         backend: "cpu",
+        candidate_pairs: sim.world.resource::<NeighborList>().len(),
+        rebuilds: sim.world.resource::<NeighborList>().rebuilds - rebuilds_before,
         seconds_per_set: SetSeconds {
             broadphase: t[StepSystems::Broadphase as usize],
             contact: t[StepSystems::Contact as usize],

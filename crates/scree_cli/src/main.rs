@@ -6,6 +6,7 @@ use scree_law_linear_spring_dashpot as _;
 use scree_law_zhou_hertz_mindlin as _;
 
 mod bench;
+mod check;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -13,17 +14,50 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use scree_config::SceneConfig;
 use scree_core::ConfigError;
+use scree_engine::RunError;
+use scree_scenes::RunOptions;
 
 /// scree: discrete element simulation of granular flow.
 #[derive(Parser)]
 #[command(name = "scree", version, about)]
 struct Cli {
+    /// Worker threads of the CPU backend (default: one per core, or RAYON_NUM_THREADS).
+    #[arg(long, global = true)]
+    threads: Option<usize>,
     #[command(subcommand)]
     command: Command,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run a scene (the rotating drum) through all its phases and write its results.
+    Run {
+        /// Scene file.
+        file: PathBuf,
+        /// Output directory (default: out/<config name>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Override a config key: `--set key.path=value` (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Validate a scene without running it and print its derived quantities.
+    Check {
+        /// Scene file.
+        file: PathBuf,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        /// Skip the short calibration run that estimates the wall time.
+        #[arg(long)]
+        no_calibration: bool,
+        /// Override a config key: `--set key.path=value` (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
     /// Simulate one binary impact (`[scene] type = "impact"`) and print what it measured.
     Impact {
         /// Scene file.
@@ -69,8 +103,64 @@ fn load(file: &PathBuf, set: &[String]) -> Result<SceneConfig, ConfigError> {
     Ok(config)
 }
 
-fn run(cli: Cli) -> Result<(), ConfigError> {
+fn run(cli: Cli) -> Result<(), RunError> {
     match cli.command {
+        Command::Run {
+            file,
+            out,
+            quiet,
+            set,
+        } => {
+            let config = load(&file, &set)?;
+            let name = file
+                .file_stem()
+                .map_or("run".into(), |s| s.to_string_lossy().into_owned());
+            let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(name));
+            tracing::info!(
+                "running {} ({} scene) into {}",
+                file.display(),
+                config.scene_type(),
+                out_dir.display()
+            );
+            let summary = scree_scenes::run_drum(
+                &config,
+                &RunOptions {
+                    out_dir: out_dir.clone(),
+                    progress: !quiet,
+                },
+            )?;
+            if !quiet {
+                println!(
+                    "angle of repose {:.2} deg, flowing layer {:.2} d, surface velocity {:.3} wR, steady: {}; {} particles, {} steps in {:.1} s ({:.3e} particle-steps/s)",
+                    summary.dynamic_angle_of_repose_deg,
+                    summary.flowing_layer_thickness_over_d,
+                    summary.surface_velocity_over_wall_speed,
+                    summary.steady_state.steady,
+                    summary.particles,
+                    summary.steps,
+                    summary.wall_time_s,
+                    summary.particle_steps_per_s
+                );
+                println!("results in {}", out_dir.display());
+            }
+        }
+        Command::Check {
+            file,
+            json,
+            no_calibration,
+            set,
+        } => {
+            let (config, warnings) = scree_config::load(&file, &set)?;
+            let report = check::check(&config, warnings, !no_calibration)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&report).expect("report serialises")
+                );
+            } else {
+                print!("{report}");
+            }
+        }
         Command::Impact { file, json, set } => {
             let config = load(&file, &set)?;
             let report = scree_scenes::run_impact(&config)?;
@@ -127,7 +217,21 @@ fn main() -> ExitCode {
         .with_writer(std::io::stderr)
         .without_time()
         .init();
-    match run(Cli::parse()) {
+    let cli = Cli::parse();
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = cli.threads {
+        pool = pool.num_threads(n);
+    }
+    let pool = match pool.build() {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: cannot start the worker threads: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    // The whole command runs on a worker of the pool, so that the many small parallel loops of a
+    // step are entered from inside it instead of waking a worker from outside each time.
+    match pool.install(|| run(cli)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");

@@ -46,6 +46,103 @@ pub struct SceneConfig {
     /// Walls added to the scene's own.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub walls: Vec<Wall>,
+    /// Run phases of scenes that run in phases (the drum).
+    #[serde(default)]
+    pub run: RunConfig,
+    /// Time-averaged field sampling.
+    #[serde(default)]
+    pub sampling: SamplingConfig,
+    /// Files written besides the results.
+    #[serde(default)]
+    pub output: OutputConfig,
+}
+
+/// `[run]`: the phases of a drum run, after filling.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunConfig {
+    /// Settling under gravity before rotation starts, s.
+    pub settle_time: Real,
+    /// Revolutions over which the drum's speed ramps up linearly from rest.
+    pub spin_up_revolutions: Real,
+    /// Revolutions at full speed before sampling starts (the approach to steady state).
+    pub revolutions: Real,
+    /// Revolutions over which the fields are time-averaged.
+    pub sample_revolutions: Real,
+    /// Snapshots of the field per revolution while sampling.
+    pub snapshots_per_revolution: u32,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self {
+            settle_time: 0.5,
+            spin_up_revolutions: 0.25,
+            revolutions: 3.0,
+            sample_revolutions: 1.0,
+            snapshots_per_revolution: 200,
+        }
+    }
+}
+
+impl RunConfig {
+    /// Checks every phase length.
+    pub fn validate(&self) -> ConfigResult<()> {
+        ConfigError::check_non_negative("run.settle_time", self.settle_time, "s")?;
+        ConfigError::check_non_negative(
+            "run.spin_up_revolutions",
+            self.spin_up_revolutions,
+            "revolutions",
+        )?;
+        ConfigError::check_non_negative("run.revolutions", self.revolutions, "revolutions")?;
+        ConfigError::check_positive(
+            "run.sample_revolutions",
+            self.sample_revolutions,
+            "revolutions",
+        )?;
+        ConfigError::check_range(
+            "run.snapshots_per_revolution",
+            self.snapshots_per_revolution as Real,
+            Some((1.0, false)),
+            None,
+            "snapshots",
+        )?;
+        Ok(())
+    }
+}
+
+/// `[sampling]`: the grid of the time-averaged cross-section fields.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SamplingConfig {
+    /// Cell edge of the field grid, m; one mean particle diameter when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cell_size: Option<Real>,
+    /// Distance next to each end plate left out of the axial average, m; one mean particle
+    /// diameter when absent (0 with periodic ends).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub end_margin: Option<Real>,
+}
+
+impl SamplingConfig {
+    /// Checks the grid settings.
+    pub fn validate(&self) -> ConfigResult<()> {
+        if let Some(c) = self.cell_size {
+            ConfigError::check_positive("sampling.cell_size", c, "m")?;
+        }
+        if let Some(m) = self.end_margin {
+            ConfigError::check_non_negative("sampling.end_margin", m, "m")?;
+        }
+        Ok(())
+    }
+}
+
+/// `[output]`: optional files.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputConfig {
+    /// Interval between particle snapshots for ParaView (`.vtp`), s; 0 (default) writes none.
+    pub snapshot_interval: Real,
 }
 
 fn default_seed() -> u64 {
@@ -95,6 +192,13 @@ impl SceneConfig {
             ConfigError::check_positive("time.dt", dt, "s")?;
         }
         self.broadphase.validate()?;
+        self.run.validate()?;
+        self.sampling.validate()?;
+        ConfigError::check_non_negative(
+            "output.snapshot_interval",
+            self.output.snapshot_interval,
+            "s",
+        )?;
         for (k, w) in self.walls.iter().enumerate() {
             w.clone().validated(&format!("walls[{k}]"))?;
         }

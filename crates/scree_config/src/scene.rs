@@ -26,6 +26,9 @@ pub trait Scene: fmt::Debug + Send + Sync + Any {
     /// Time step used when `[time] dt` is absent, s.
     fn default_dt(&self, config: &SceneConfig) -> Real;
 
+    /// Simulated time a full run of the scene covers, s, when the scene runs for a set time.
+    fn planned_duration(&self, config: &SceneConfig) -> Option<Real>;
+
     /// The scene as `Any`, for commands that run one kind only (e.g. `scree impact`).
     fn as_any(&self) -> &dyn Any;
 }

@@ -13,9 +13,9 @@ use scree_walls::Walls;
 use crate::kernel::{ContactPoint, PairKernel};
 
 /// Pairs per rayon task: large enough that scheduling costs nothing next to the contact work.
-const PAIRS_PER_TASK: usize = 2048;
+const PAIRS_PER_TASK: usize = 8192;
 /// Particles per rayon task in the gather and wall loops.
-const PARTICLES_PER_TASK: usize = 1024;
+const PARTICLES_PER_TASK: usize = 4096;
 
 /// The kernels of the installed law.
 #[derive(Resource, Debug, Clone, Copy)]

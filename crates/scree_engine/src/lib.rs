@@ -193,3 +193,68 @@ impl Simulation {
 fn advance_clock(mut clock: ResMut<SimClock>) {
     clock.advance();
 }
+
+/// Why a run stopped early.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The config is wrong (see [`ConfigError`]).
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// The simulation became unphysical; the diagnosis says where and what to change.
+    #[error("the run diverged at step {step} (t = {time:.6} s): {diagnosis}")]
+    Diverged {
+        /// Step at which the problem was found.
+        step: u64,
+        /// Simulated time, s.
+        time: Real,
+        /// What was found and what to try.
+        diagnosis: String,
+    },
+    /// A result could not be written or computed.
+    #[error("{0}")]
+    Output(String),
+}
+
+/// The Rayleigh time step π·R·√(ρ/G)/(0.1631σ + 0.8766) of the smallest sphere, s (Li, Xu &
+/// Thornton 2005), for laws with elastic constants.
+pub fn rayleigh_time(config: &SceneConfig, min_radius: Real) -> Option<Real> {
+    let (young, poisson) = config.contact.elastic_properties()?;
+    let shear = young / (2.0 * (1.0 + poisson));
+    Some(
+        std::f64::consts::PI * min_radius * (config.particles.density / shear).sqrt()
+            / (0.1631 * poisson + 0.8766),
+    )
+}
+
+impl Simulation {
+    /// Checks that the state is physical: finite positions and velocities, and speeds below
+    /// `max_speed` (m/s). On failure, names the particle and suggests what to change.
+    pub fn check_health(&self, max_speed: Real) -> Result<(), RunError> {
+        let p = self.particles();
+        let clock = self.clock();
+        let bad = p
+            .position
+            .iter()
+            .zip(&p.velocity)
+            .enumerate()
+            .find(|(_, (x, v))| {
+                !x.truncate().is_finite()
+                    || !v.truncate().is_finite()
+                    || v.truncate().length() > max_speed
+            });
+        match bad {
+            None => Ok(()),
+            Some((slot, (x, v))) => Err(RunError::Diverged {
+                step: clock.step,
+                time: clock.time,
+                diagnosis: format!(
+                    "particle {} at {:?} m has velocity {:?} m/s (limit {max_speed:.3} m/s); the time step dt = {:.3e} s is probably too large for the contact stiffness: lower `time.dt`",
+                    p.id[slot],
+                    x.truncate(),
+                    v.truncate(),
+                    clock.dt
+                ),
+            }),
+        }
+    }
+}

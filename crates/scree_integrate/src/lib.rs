@@ -16,7 +16,7 @@ use rayon::prelude::*;
 use scree_core::{Gravity, Loads, Particles, SimClock, StepSchedule, StepSystems, Vec3};
 
 /// Particles per rayon task.
-const PARTICLES_PER_TASK: usize = 2048;
+const PARTICLES_PER_TASK: usize = 8192;
 
 /// Which integration systems a scene needs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

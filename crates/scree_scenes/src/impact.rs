@@ -136,6 +136,10 @@ impl Scene for ImpactScene {
         config.contact.collision_time(m_eff, r_eff, self.speed) / DEFAULT_STEPS_PER_COLLISION
     }
 
+    fn planned_duration(&self, _config: &SceneConfig) -> Option<Real> {
+        None
+    }
+
     fn as_any(&self) -> &dyn Any {
         self
     }

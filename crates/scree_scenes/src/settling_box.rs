@@ -149,6 +149,10 @@ impl Scene for SettlingBox {
         scree_engine::collision_time(config) / DEFAULT_STEPS_PER_COLLISION
     }
 
+    fn planned_duration(&self, _config: &SceneConfig) -> Option<Real> {
+        None
+    }
+
     fn as_any(&self) -> &dyn Any {
         self
     }

@@ -93,7 +93,10 @@ impl ZhouKernel {
             ds = dir * limit;
             cap
         } else {
-            cap * (1.0 - (1.0 - len / limit).powf(1.5))
+            {
+                let rest = 1.0 - len / limit;
+                cap * (1.0 - rest * rest.sqrt())
+            }
         };
         history.0 = ds;
         -magnitude * dir

@@ -1,0 +1,134 @@
+//! `scree check`: validates a scene without running it and prints what it implies.
+
+use std::fmt;
+use std::time::Instant;
+
+use scree_config::SceneConfig;
+use scree_core::{ConfigResult, Real};
+use scree_engine::{Simulation, collision_time, rayleigh_time, resolve_dt};
+use scree_scenes::DrumScene;
+use serde::Serialize;
+
+/// Steps of the calibration run that estimates the wall time.
+pub const CALIBRATION_STEPS: u64 = 200;
+
+/// The derived quantities of a scene.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckReport {
+    /// Number of particles.
+    pub particles: usize,
+    /// Drum angular speed, rad/s (null for other scenes).
+    pub rotation_rad_s: Option<Real>,
+    /// Froude number ω²R/g (null for other scenes).
+    pub froude_number: Option<Real>,
+    /// Rayleigh time of the smallest sphere, s (null for laws without elastic constants).
+    pub rayleigh_time_s: Option<Real>,
+    /// Hertz collision time of two mean spheres at the scene's impact speed, s.
+    pub hertz_time_s: Real,
+    /// Impact speed that sets `hertz_time_s`, m/s.
+    pub impact_speed_m_s: Real,
+    /// Time step, s.
+    pub dt_s: Real,
+    /// dt / Rayleigh time.
+    pub dt_over_rayleigh: Option<Real>,
+    /// dt / Hertz time.
+    pub dt_over_hertz: Real,
+    /// Steps of a full run (null for scenes without a set duration).
+    pub steps: Option<u64>,
+    /// Wall time of a full run estimated from a short calibration run on this machine, s.
+    pub estimated_wall_time_s: Option<Real>,
+    /// Warnings (accepted but unusual values).
+    pub warnings: Vec<String>,
+}
+
+impl fmt::Display for CheckReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let opt =
+            |v: Option<Real>, unit: &str| v.map_or("-".to_string(), |v| format!("{v:.4e} {unit}"));
+        writeln!(f, "particles              {}", self.particles)?;
+        writeln!(
+            f,
+            "rotation               {}",
+            opt(self.rotation_rad_s, "rad/s")
+        )?;
+        writeln!(
+            f,
+            "Froude number          {}",
+            self.froude_number.map_or("-".into(), |v| format!("{v:.4}"))
+        )?;
+        writeln!(
+            f,
+            "Rayleigh time          {}",
+            opt(self.rayleigh_time_s, "s")
+        )?;
+        writeln!(
+            f,
+            "Hertz time             {:.4e} s at {:.3} m/s",
+            self.hertz_time_s, self.impact_speed_m_s
+        )?;
+        writeln!(f, "dt                     {:.4e} s", self.dt_s)?;
+        writeln!(
+            f,
+            "dt / Rayleigh          {}",
+            self.dt_over_rayleigh
+                .map_or("-".into(), |v| format!("{v:.4}"))
+        )?;
+        writeln!(f, "dt / Hertz             {:.4}", self.dt_over_hertz)?;
+        writeln!(
+            f,
+            "steps                  {}",
+            self.steps.map_or("-".into(), |v| v.to_string())
+        )?;
+        writeln!(
+            f,
+            "estimated wall time    {}",
+            opt(self.estimated_wall_time_s, "s")
+        )?;
+        for w in &self.warnings {
+            writeln!(f, "warning: {w}")?;
+        }
+        Ok(())
+    }
+}
+
+/// Checks `config` and derives its quantities; `calibrate` runs [`CALIBRATION_STEPS`] steps
+/// to estimate the wall time.
+pub fn check(
+    config: &SceneConfig,
+    warnings: Vec<String>,
+    calibrate: bool,
+) -> ConfigResult<CheckReport> {
+    let dt = resolve_dt(config)?;
+    let hertz = collision_time(config);
+    let drum = config.scene.as_any().downcast_ref::<DrumScene>();
+    let mut sim = Simulation::new(config)?;
+    let particles = sim.particles().len();
+    let rayleigh = rayleigh_time(config, sim.particles().min_radius());
+    let steps = config
+        .scene
+        .planned_duration(config)
+        .map(|t| (t / dt).round() as u64);
+    let estimated_wall_time_s = match (steps, calibrate) {
+        (Some(steps), true) => {
+            sim.step();
+            let start = Instant::now();
+            sim.run(CALIBRATION_STEPS);
+            Some(start.elapsed().as_secs_f64() / CALIBRATION_STEPS as Real * steps as Real)
+        }
+        _ => None,
+    };
+    Ok(CheckReport {
+        particles,
+        rotation_rad_s: drum.map(|d| d.omega()),
+        froude_number: drum.map(|d| d.froude_number()),
+        rayleigh_time_s: rayleigh,
+        hertz_time_s: hertz,
+        impact_speed_m_s: config.scene.impact_speed(config),
+        dt_s: dt,
+        dt_over_rayleigh: rayleigh.map(|t| dt / t),
+        dt_over_hertz: dt / hertz,
+        steps,
+        estimated_wall_time_s,
+        warnings,
+    })
+}
