@@ -18,8 +18,8 @@
 //! - [`analyse`] → [`DrumMetrics`]: all of the above in one call; [`AnalysisError`] says what
 //!   failed.
 //! - Output: [`write_field_csv`], [`write_profile_csv`], [`write_metrics_json`] (atomic writes),
-//!   [`plot_field_png`], [`plot_profile_png`] (plotters bitmap backend; text needs a system
-//!   sans-serif font via fontconfig and is left out when none loads).
+//!   [`plot_field_png`], [`plot_profile_png`] (plotters bitmap backend; text in DejaVu Sans,
+//!   embedded, so no system font is needed).
 
 mod error;
 mod field;

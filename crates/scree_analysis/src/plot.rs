@@ -1,12 +1,13 @@
 //! PNG plots of the field and the centre-line profile (plotters, bitmap backend).
 //!
-//! Text (title, axis labels, colour-bar ticks) is drawn with a system sans-serif font found
-//! through fontconfig. Where no font can be loaded, the plot is drawn again without any text,
-//! so a machine without fonts still gets the picture.
+//! Text (title, axis labels, colour-bar ticks) is drawn with DejaVu Sans, embedded in the
+//! binary (the `dejavu` crate) and registered with plotters as `"sans-serif"`, so no system
+//! font is needed.
 
 use std::error::Error;
 use std::io;
 use std::path::Path;
+use std::sync::OnceLock;
 
 use glam::DVec2;
 use plotters::coord::Shift;
@@ -58,12 +59,28 @@ fn speed_colour(t: Real) -> RGBColor {
     RGBColor(ch(0), ch(1), ch(2))
 }
 
-/// Draws with text first and, if that fails (e.g. no font), once more without text; writes to a
-/// temporary `.tmp.png` sibling and renames it over `path`.
-fn render_atomic(path: &Path, draw: impl Fn(&Path, bool) -> PlotResult) -> io::Result<()> {
+/// Font family under which the embedded DejaVu Sans is registered.
+const FONT: &str = "sans-serif";
+
+/// Registers the embedded DejaVu Sans with plotters as [`FONT`], once per process; says whether
+/// plotters accepted it.
+fn font_registered() -> bool {
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    *REGISTERED.get_or_init(|| {
+        plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok()
+    })
+}
+
+/// Draws to a temporary `.tmp.png` sibling and renames it over `path`.
+fn render_atomic(path: &Path, draw: impl FnOnce(&Path) -> PlotResult) -> io::Result<()> {
+    if !font_registered() {
+        return Err(io::Error::other(format!(
+            "cannot draw {}: the embedded DejaVu Sans font did not load",
+            path.display()
+        )));
+    }
     let tmp = sibling(path, ".tmp.png");
-    let result = draw(&tmp, true).or_else(|_| draw(&tmp, false));
-    match result {
+    match draw(&tmp) {
         Ok(()) => std::fs::rename(&tmp, path),
         Err(e) => {
             let _ = std::fs::remove_file(&tmp);
@@ -88,14 +105,13 @@ pub fn plot_field_png(
     radius: Real,
     omega_z: Real,
 ) -> io::Result<()> {
-    render_atomic(path.as_ref(), |p, text| {
-        draw_field(p, text, field, surface_fit, centre_line, radius, omega_z)
+    render_atomic(path.as_ref(), |p| {
+        draw_field(p, field, surface_fit, centre_line, radius, omega_z)
     })
 }
 
 fn draw_field(
     path: &Path,
-    text: bool,
     field: &FieldGrid,
     fit: &SurfaceFit,
     line: &CentreLine,
@@ -104,17 +120,13 @@ fn draw_field(
 ) -> PlotResult {
     let root = BitMapBackend::new(path, FIELD_PNG_SIZE).into_drawing_area();
     root.fill(&WHITE)?;
-    let root = if text {
-        root.titled(
-            &format!(
-                "speed |u| (m/s), ω = {omega_z:.3} rad/s, dynamic angle of repose {:.1}°",
-                fit.dynamic_angle_of_repose_deg
-            ),
-            ("sans-serif", 20),
-        )?
-    } else {
-        root.margin(30, 0, 0, 0)
-    };
+    let root = root.titled(
+        &format!(
+            "speed |u| (m/s), ω = {omega_z:.3} rad/s, dynamic angle of repose {:.1}°",
+            fit.dynamic_angle_of_repose_deg
+        ),
+        (FONT, 20),
+    )?;
     let (main, bar) = root.split_horizontally(FIELD_PNG_SIZE.0 - 110);
 
     let cells: Vec<_> = field
@@ -127,19 +139,16 @@ fn draw_field(
     let vmax = if vmax > 0.0 { vmax } else { 1.0 };
 
     let lim = 1.05 * radius;
-    let chart = equal_aspect_chart(&main, text, lim)?;
-    let mut chart = chart;
-    if text {
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .x_label_formatter(&|v| tick(*v, 3))
-            .y_label_formatter(&|v| tick(*v, 3))
-            .label_style(("sans-serif", 14))
-            .draw()?;
-    }
+    let mut chart = equal_aspect_chart(&main, lim)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .x_label_formatter(&|v| tick(*v, 3))
+        .y_label_formatter(&|v| tick(*v, 3))
+        .label_style((FONT, 14))
+        .draw()?;
     let h = 0.5 * field.cell_size();
     chart.draw_series(cells.iter().map(|c| {
         Rectangle::new(
@@ -200,7 +209,7 @@ fn draw_field(
     let s0 = line.surface_point;
     chart.draw_series([Circle::new((s0.x, s0.y), 5, BLUE.filled())])?;
 
-    draw_colour_bar(&bar, text, vmax)?;
+    draw_colour_bar(&bar, vmax)?;
     root.present()?;
     Ok(())
 }
@@ -208,7 +217,6 @@ fn draw_field(
 /// A chart on `area` spanning ±`lim` (m) in both axes with square pixels.
 fn equal_aspect_chart<'a, 'b>(
     area: &'a DrawingArea<BitMapBackend<'b>, Shift>,
-    text: bool,
     lim: Real,
 ) -> Result<
     ChartContext<
@@ -221,8 +229,8 @@ fn equal_aspect_chart<'a, 'b>(
     let build = |xl: Real, yl: Real| {
         ChartBuilder::on(area)
             .margin(15)
-            .x_label_area_size(if text { 45 } else { 0 })
-            .y_label_area_size(if text { 70 } else { 0 })
+            .x_label_area_size(45)
+            .y_label_area_size(70)
             .build_cartesian_2d(-xl..xl, -yl..yl)
     };
     let probe = build(lim, lim)?;
@@ -236,27 +244,21 @@ fn equal_aspect_chart<'a, 'b>(
     Ok(build(xl, yl)?)
 }
 
-fn draw_colour_bar(
-    area: &DrawingArea<BitMapBackend<'_>, Shift>,
-    text: bool,
-    vmax: Real,
-) -> PlotResult {
+fn draw_colour_bar(area: &DrawingArea<BitMapBackend<'_>, Shift>, vmax: Real) -> PlotResult {
     let mut chart = ChartBuilder::on(area)
         .margin_top(60)
         .margin_bottom(80)
         .margin_right(10)
-        .y_label_area_size(if text { 60 } else { 0 })
+        .y_label_area_size(60)
         .build_cartesian_2d(0.0..1.0, 0.0..vmax)?;
-    if text {
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .disable_x_axis()
-            .y_labels(6)
-            .y_label_formatter(&|v| tick(*v, 3))
-            .label_style(("sans-serif", 13))
-            .draw()?;
-    }
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_labels(6)
+        .y_label_formatter(&|v| tick(*v, 3))
+        .label_style((FONT, 13))
+        .draw()?;
     let steps = 64;
     chart.draw_series((0..steps).map(|k| {
         let (a, b) = (k as Real / steps as Real, (k + 1) as Real / steps as Real);
@@ -277,10 +279,10 @@ fn draw_colour_bar(
 /// zero-velocity depth marked. 700 × 500 px PNG, written atomically (to `<path>.tmp.png`,
 /// then renamed).
 pub fn plot_profile_png(path: impl AsRef<Path>, profile: &CentreLineProfile) -> io::Result<()> {
-    render_atomic(path.as_ref(), |p, text| draw_profile(p, text, profile))
+    render_atomic(path.as_ref(), |p| draw_profile(p, profile))
 }
 
-fn draw_profile(path: &Path, text: bool, profile: &CentreLineProfile) -> PlotResult {
+fn draw_profile(path: &Path, profile: &CentreLineProfile) -> PlotResult {
     let pts: Vec<(Real, Real)> = profile.filled().map(|p| (p.u_s, -p.depth)).collect();
     let (mut umin, mut umax) = pts
         .iter()
@@ -311,20 +313,18 @@ fn draw_profile(path: &Path, text: bool, profile: &CentreLineProfile) -> PlotRes
     };
     let mut chart = ChartBuilder::on(&root)
         .margin(15)
-        .caption_if(text, &caption)
-        .x_label_area_size(if text { 45 } else { 0 })
-        .y_label_area_size(if text { 70 } else { 0 })
+        .caption(&caption, (FONT, 20))
+        .x_label_area_size(45)
+        .y_label_area_size(70)
         .build_cartesian_2d((umin - du)..(umax + du), (hmin - dh)..(hmax + dh))?;
-    if text {
-        chart
-            .configure_mesh()
-            .x_desc("streamwise velocity u_s (m/s, + downslope)")
-            .y_desc("depth below free surface (m)")
-            .x_label_formatter(&|v| tick(*v, 2))
-            .y_label_formatter(&|v| tick(-*v, 3))
-            .label_style(("sans-serif", 14))
-            .draw()?;
-    }
+    chart
+        .configure_mesh()
+        .x_desc("streamwise velocity u_s (m/s, + downslope)")
+        .y_desc("depth below free surface (m)")
+        .x_label_formatter(&|v| tick(*v, 2))
+        .y_label_formatter(&|v| tick(-*v, 3))
+        .label_style((FONT, 14))
+        .draw()?;
     let grey = RGBColor(150, 150, 150);
     chart.draw_series(LineSeries::new(
         [(0.0, hmin - dh), (0.0, hmax + dh)],
@@ -346,17 +346,30 @@ fn draw_profile(path: &Path, text: bool, profile: &CentreLineProfile) -> PlotRes
     Ok(())
 }
 
-/// `ChartBuilder::caption` only when `on`.
-trait CaptionIf {
-    fn caption_if(&mut self, on: bool, text: &str) -> &mut Self;
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-impl<DB: DrawingBackend> CaptionIf for ChartBuilder<'_, '_, DB> {
-    fn caption_if(&mut self, on: bool, text: &str) -> &mut Self {
-        if on {
-            self.caption(text, ("sans-serif", 20))
-        } else {
-            self
+    /// The embedded font loads and actually puts ink on the bitmap.
+    #[test]
+    fn embedded_font_draws_text() {
+        assert!(font_registered());
+        let (w, h) = (200, 60);
+        let mut buf = vec![255u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+            root.draw_text(
+                "u_s (m/s) 0.125",
+                &(FONT, 20).into_font().color(&BLACK),
+                (5, 20),
+            )
+            .unwrap();
+            root.present().unwrap();
         }
+        let dark = buf
+            .chunks(3)
+            .filter(|px| px.iter().all(|&c| c < 128))
+            .count();
+        assert!(dark > 100, "{dark} dark pixels");
     }
 }

@@ -1,8 +1,9 @@
 use std::any::Any;
 use std::fmt;
 
+use bevy_ecs::world::World;
 use scree_broadphase::PeriodicBox;
-use scree_core::{ConfigResult, Particles, Real, Vec3};
+use scree_core::{ConfigResult, Particles, Real, StepSchedule, Vec3};
 use scree_walls::Wall;
 
 use crate::SceneConfig;
@@ -28,6 +29,16 @@ pub trait Scene: fmt::Debug + Send + Sync + Any {
 
     /// Simulated time a full run of the scene covers, s, when the scene runs for a set time.
     fn planned_duration(&self, config: &SceneConfig) -> Option<Real>;
+
+    /// Adds the scene's measurement systems to [`StepSystems::Sample`](scree_core::StepSystems) and their resources to
+    /// the world. Scenes that measure from outside the step add none (the default).
+    fn install_samplers(
+        &self,
+        _config: &SceneConfig,
+        _schedule: &mut StepSchedule,
+        _world: &mut World,
+    ) {
+    }
 
     /// The scene as `Any`, for commands that run one kind only (e.g. `scree impact`).
     fn as_any(&self) -> &dyn Any;

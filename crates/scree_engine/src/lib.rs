@@ -110,6 +110,9 @@ impl Simulation {
             },
         );
         schedule.add(StepSystems::Integrate, advance_clock);
+        config
+            .scene
+            .install_samplers(config, &mut schedule, &mut world);
         Ok(Self {
             world,
             schedule,

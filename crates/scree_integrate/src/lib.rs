@@ -6,10 +6,12 @@
 //!
 //! and likewise ω_{n+½} = ω_{n−½} + Δt·T_n/I for spheres (I = 2/5·m·R²; no orientation is kept,
 //! since a sphere's contact geometry does not depend on it). Rotation is integrated only when the
-//! law produces torques. The rolling-resistance torque (magnitude `Loads::torque.w`, acting
-//! against ω̂_{n−½}) is applied after the other torques and may at most bring the spin component
-//! along ω̂_{n−½} to zero: rolling friction never reverses a spin within a step, so there is no
-//! chatter as ω → 0.
+//! law produces torques. The rolling-resistance torque (magnitude `Loads::torque.w`) is applied
+//! after the other torques, against the spin ω* = ω_{n−½} + Δt·T_n/I that they give, and may at
+//! most bring ω* to zero: rolling friction never reverses a spin within a step, and a sphere
+//! whose contact torques stay below the rolling resistance keeps ω = 0 (no chatter as ω → 0).
+//! Taking the direction from ω_{n−½} instead would switch the resistance off whenever it had
+//! just stopped the spin, and the spin would alternate between 0 and Δt·T/I step by step.
 
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
@@ -62,8 +64,8 @@ pub fn integrate_translation(
         });
 }
 
-/// Kick of the spins: ω += Δt·T/I, then (with `ROLLING`) the rolling resistance, capped so that
-/// it never reverses the spin.
+/// Kick of the spins: ω += Δt·T/I, then (with `ROLLING`) the rolling resistance against the
+/// resulting spin, capped so that it never reverses it.
 pub fn integrate_rotation<const ROLLING: bool>(
     mut particles: ResMut<Particles>,
     loads: Res<Loads>,
@@ -80,11 +82,9 @@ pub fn integrate_rotation<const ROLLING: bool>(
             let old = w.truncate();
             let mut new = old + dt * inv_inertia * t.truncate();
             if ROLLING && t.w > 0.0 {
-                let speed = old.length();
+                let speed = new.length();
                 if speed > 0.0 {
-                    let axis = old / speed;
-                    let along = new.dot(axis);
-                    new -= (dt * inv_inertia * t.w).min(along.max(0.0)) * axis;
+                    new -= (dt * inv_inertia * t.w).min(speed) / speed * new;
                 }
             }
             *w = new.extend(inv_inertia);

@@ -48,8 +48,11 @@ pub struct WallMotion {
 }
 
 /// One wall of the scene.
+///
+/// Unknown keys are rejected by the flattened [`WallShape`], which receives every key that is
+/// not `name` or `motion`: serde does not support `deny_unknown_fields` on a struct with a
+/// flattened field (it rejected every shape key, so no `[[walls]]` table could be read).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct Wall {
     /// Name used in messages and outputs.
     pub name: String,

@@ -16,9 +16,10 @@ pub mod run;
 
 use std::any::Any;
 
+use bevy_ecs::world::World;
 use scree_broadphase::PeriodicBox;
 use scree_config::{Scene, SceneConfig, SceneRegistration, SceneSetup};
-use scree_core::{ConfigError, ConfigResult, PI, Real, Vec3};
+use scree_core::{ConfigError, ConfigResult, PI, Real, StepSchedule, StepSystems, Vec3};
 use scree_walls::{Wall, WallMotion, WallShape};
 use serde::{Deserialize, Serialize};
 
@@ -276,6 +277,16 @@ impl Scene for DrumScene {
             r.settle_time
                 + (r.spin_up_revolutions + r.revolutions + r.sample_revolutions) * self.period(),
         )
+    }
+
+    fn install_samplers(
+        &self,
+        config: &SceneConfig,
+        schedule: &mut StepSchedule,
+        world: &mut World,
+    ) {
+        world.insert_resource(run::DrumSampler::new(self, config));
+        schedule.add(StepSystems::Sample, run::sample_drum);
     }
 
     fn as_any(&self) -> &dyn Any {

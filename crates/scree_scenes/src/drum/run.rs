@@ -54,6 +54,27 @@ pub struct DrumSampler {
     pub series: Vec<FlowSample>,
 }
 
+impl DrumSampler {
+    /// An empty sampler for `drum`: grid cell `sampling.cell_size` (default one mean diameter),
+    /// axial slab leaving out `sampling.end_margin` next to each end plate (default one mean
+    /// diameter; 0 with periodic ends).
+    pub fn new(drum: &DrumScene, config: &SceneConfig) -> Self {
+        let d = config.particles.mean_diameter();
+        let cell = config.sampling.cell_size.unwrap_or(d);
+        let margin = match drum.axial {
+            AxialEnds::Walls => config.sampling.end_margin.unwrap_or(d),
+            AxialEnds::Periodic => config.sampling.end_margin.unwrap_or(0.0),
+        };
+        let h = 0.5 * drum.length;
+        Self {
+            field: FieldGrid::new(drum.radius(), cell),
+            z_range: (-h + margin, h - margin),
+            averaging: false,
+            series: Vec::new(),
+        }
+    }
+}
+
 /// Sample system: records the flow state and, in the sampling window, accumulates the field.
 pub fn sample_drum(
     particles: Res<Particles>,
@@ -230,29 +251,10 @@ pub struct DrumRun<'a> {
 }
 
 impl<'a> DrumRun<'a> {
-    /// Fills the drum and builds the simulation (with the drum sample system installed).
+    /// Fills the drum and builds the simulation (the scene installs its sample system).
     pub fn new(config: &'a SceneConfig, progress: bool) -> Result<Self, RunError> {
         let drum = drum_of(config)?;
-        let mut sim = Simulation::new(config)?;
-        let cell = config
-            .sampling
-            .cell_size
-            .unwrap_or_else(|| config.particles.mean_diameter());
-        let margin = match drum.axial {
-            AxialEnds::Walls => config
-                .sampling
-                .end_margin
-                .unwrap_or_else(|| config.particles.mean_diameter()),
-            AxialEnds::Periodic => config.sampling.end_margin.unwrap_or(0.0),
-        };
-        let h = 0.5 * drum.length;
-        sim.world.insert_resource(DrumSampler {
-            field: FieldGrid::new(drum.radius(), cell),
-            z_range: (-h + margin, h - margin),
-            averaging: false,
-            series: Vec::new(),
-        });
-        sim.add_sampler(sample_drum);
+        let sim = Simulation::new(config)?;
         let bar = if progress {
             ProgressBar::new(0)
         } else {
