@@ -1,17 +1,33 @@
-//! Helpers shared by scree's workspace tests.
+//! Helpers shared by scree's workspace tests: scene text builders, particle state by id, a
+//! separation loop for two-body runs, and small numeric utilities.
+//!
+//! Nothing here computes a reference value: the numbers the tests compare against come from
+//! `scree_testkit` (independent closed forms and ODE solutions) or are stated in the test.
 
 // Contact-law plugins register through inventory: name every one so none is dropped.
 use scree_law_linear_spring_dashpot as _;
 use scree_law_zhou_hertz_mindlin as _;
 
 use scree_config::SceneConfig;
+use scree_core::{Particles, Real, Vec3};
+use scree_engine::Simulation;
 use scree_scenes::ImpactReport;
+use scree_testkit::chung_ooi::Material;
+
+/// Base material of Qi et al. (2015), Table 1: Y = 1e7 Pa, σ = 0.5, ρ = 2500 kg/m³.
+pub const BASE: Material = Material {
+    young: 1.0e7,
+    poisson: 0.5,
+    density: 2500.0,
+};
+/// Sphere radius of the base case, m (3 mm spheres).
+pub const BASE_RADIUS: Real = 1.5e-3;
 
 /// Parses a scene from TOML text with overrides; panics with the config error.
 pub fn scene(text: &str, overrides: &[&str]) -> SceneConfig {
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     SceneConfig::from_toml(text, &overrides)
-        .unwrap_or_else(|e| panic!("config error: {e}"))
+        .unwrap_or_else(|e| panic!("config error: {e}\n{text}"))
         .0
 }
 
@@ -26,11 +42,193 @@ pub fn rel(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()
 }
 
-/// Reads a file of `configs/` (relative to the workspace root).
-pub fn config_file(path: &str) -> String {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+/// Path of the workspace's `configs/` directory.
+pub fn configs_dir() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("..")
         .join("configs")
-        .join(path);
+}
+
+/// Reads a file of `configs/` (relative to the workspace root).
+pub fn config_file(path: &str) -> String {
+    let root = configs_dir().join(path);
     std::fs::read_to_string(&root).unwrap_or_else(|e| panic!("{}: {e}", root.display()))
+}
+
+/// The `[contact]` table of a `zhou_hertz_mindlin` law of material `m`, with sliding friction
+/// `mu`, rolling friction `mu_r` (dimensionless) and normal damping `eta_n` (s).
+pub fn zhou_contact(m: Material, mu: Real, mu_r: Real, eta_n: Real) -> String {
+    format!(
+        "model = \"zhou_hertz_mindlin\"\nyoung_modulus = {:e}\npoisson_ratio = {:e}\n\
+         sliding_friction = {:e}\nrolling_friction = {:e}\nnormal_damping = {:e}\n",
+        m.young, m.poisson, mu, mu_r, eta_n
+    )
+}
+
+/// What an `impact` scene collides: a sphere with the plane y = 0, or two spheres.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Target {
+    /// The fixed plane y = 0.
+    Wall,
+    /// An identical sphere moving the other way.
+    Sphere,
+}
+
+/// An `impact` scene, written out as TOML by [`ImpactSpec::toml`].
+#[derive(Debug, Clone)]
+pub struct ImpactSpec {
+    /// Sphere–wall or sphere–sphere.
+    pub target: Target,
+    /// Relative approach speed, m/s.
+    pub speed: Real,
+    /// Angle of incidence from the normal, degrees.
+    pub angle_deg: Real,
+    /// Spin of the first sphere about +z, rad/s.
+    pub spin: Real,
+    /// Sphere radius, m.
+    pub radius: Real,
+    /// Density, kg/m³.
+    pub density: Real,
+    /// The `[contact]` table (without the header).
+    pub contact: String,
+    /// Time step, s (the scene default, t_c/2000, when `None`).
+    pub dt: Option<Real>,
+}
+
+impl ImpactSpec {
+    /// A normal impact of spheres of material `m` and radius `radius` at `speed`, with the given
+    /// `[contact]` table.
+    pub fn normal(target: Target, m: Material, radius: Real, speed: Real, contact: String) -> Self {
+        Self {
+            target,
+            speed,
+            angle_deg: 0.0,
+            spin: 0.0,
+            radius,
+            density: m.density,
+            contact,
+            dt: None,
+        }
+    }
+
+    /// The scene file.
+    pub fn toml(&self) -> String {
+        let target = match self.target {
+            Target::Wall => "wall",
+            Target::Sphere => "sphere",
+        };
+        let mut s = format!(
+            "seed = 1\n\n[scene]\ntype = \"impact\"\ntarget = \"{target}\"\nspeed = {:e}\n\
+             angle_deg = {:e}\nspin = {:e}\n\n[particles]\ndiameter = {:e}\ndensity = {:e}\n\n\
+             [contact]\n{}\n",
+            self.speed,
+            self.angle_deg,
+            self.spin,
+            2.0 * self.radius,
+            self.density,
+            self.contact
+        );
+        if let Some(dt) = self.dt {
+            s += &format!("[time]\ndt = {dt:e}\n");
+        }
+        s
+    }
+
+    /// The parsed config.
+    pub fn config(&self) -> SceneConfig {
+        scene(&self.toml(), &[])
+    }
+
+    /// `scree impact` of this scene.
+    pub fn run(&self) -> ImpactReport {
+        scree_scenes::run_impact(&self.config()).unwrap_or_else(|e| panic!("impact failed: {e}"))
+    }
+}
+
+/// State of one particle, as stored (position and radius, velocity and 1/m, spin and 1/I).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State {
+    /// Centre, m.
+    pub position: Vec3,
+    /// Velocity, m/s.
+    pub velocity: Vec3,
+    /// Angular velocity, rad/s.
+    pub spin: Vec3,
+    /// Radius, m.
+    pub radius: Real,
+}
+
+/// Every particle's state, indexed by stable id (slots may have been re-sorted).
+pub fn by_id(p: &Particles) -> Vec<State> {
+    let slot = p.slot_of_id();
+    slot.iter()
+        .map(|&s| {
+            let s = s as usize;
+            State {
+                position: p.position[s].truncate(),
+                velocity: p.velocity[s].truncate(),
+                spin: p.angular_velocity[s].truncate(),
+                radius: p.position[s].w,
+            }
+        })
+        .collect()
+}
+
+/// Force and torque (xyz, and the rolling-resistance magnitude in w) of the last step on the
+/// particle with id `id`.
+pub fn loads_of(sim: &Simulation, id: usize) -> (Vec3, Vec3, Real) {
+    let slot = sim.particles().slot_of_id()[id] as usize;
+    let l = sim.loads();
+    (
+        l.force[slot].truncate(),
+        l.torque[slot].truncate(),
+        l.torque[slot].w,
+    )
+}
+
+/// Normal overlap of the two-body contact of an impact scene: sphere 0 with the plane y = 0
+/// (one particle), or spheres 0 and 1 (two particles); negative while apart.
+pub fn overlap(p: &Particles) -> Real {
+    let s = by_id(p);
+    match s.len() {
+        1 => s[0].radius - s[0].position.y,
+        _ => s[0].radius + s[1].radius - (s[0].position - s[1].position).length(),
+    }
+}
+
+/// Steps `sim` until its two bodies have touched and separated again (see [`overlap`]),
+/// calling `each` after every step. Returns the steps taken; panics after `max_steps`.
+pub fn run_through_contact(
+    sim: &mut Simulation,
+    max_steps: u64,
+    mut each: impl FnMut(&Simulation),
+) -> u64 {
+    let mut touched = false;
+    for step in 1..=max_steps {
+        sim.step();
+        each(sim);
+        let d = overlap(sim.particles());
+        if d > 0.0 {
+            touched = true;
+        } else if touched {
+            return step;
+        }
+    }
+    panic!("bodies did not touch and separate within {max_steps} steps (touched: {touched})");
+}
+
+/// The root of `f` in [lo, hi] by bisection, to a relative width of 1e-12 (f(lo), f(hi) of
+/// opposite signs).
+pub fn bisect(mut lo: Real, mut hi: Real, mut f: impl FnMut(Real) -> Real) -> Real {
+    let flo = f(lo);
+    assert!(flo * f(hi) <= 0.0, "bisect: no sign change in [{lo}, {hi}]");
+    while (hi - lo) > 1e-12 * hi.abs().max(lo.abs()) {
+        let mid = 0.5 * (lo + hi);
+        if (f(mid) > 0.0) == (flo > 0.0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }
