@@ -1,0 +1,239 @@
+//! The step schedule that each scene assembles: "model only what the scene requires".
+//!
+//! - Every scene file under `configs/` (walked recursively) must load and build, and the manifest
+//!   of its schedule (`sim.manifest()`, what `scree schedule` prints) must match its insta
+//!   snapshot, named after the file's path (`schedules__impact__base_wall.snap` for
+//!   `configs/impact/base_wall.toml`). A file whose build takes more than 2 s is reported and
+//!   not snapshotted; the impact and box files must always be covered.
+//! - The rules themselves, asserted directly on the manifest's system names: a frictionless law
+//!   keeps no tangential history (no `carry_pair_history`, no `permute_wall_history`, the normal-
+//!   only kernel) and integrates rotation only for rolling friction; μr = 0 instantiates the
+//!   gather and wall systems with `false` and `integrate_rotation<false>` (or none); a scene
+//!   without walls has no `compute_wall_forces`; `advance_walls` only when a wall's surface moves.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use scree_core::StepSystems;
+use scree_engine::Simulation;
+use scree_tests::{config_file, configs_dir, scene};
+
+/// Every `.toml` file under `dir`, recursively, sorted.
+fn toml_files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).unwrap_or_else(|e| panic!("{}: {e}", d.display())) {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.extension().is_some_and(|e| e == "toml") {
+                out.push(path);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn every_config_builds_and_its_schedule_matches_its_snapshot() {
+    let root = configs_dir();
+    let mut covered = Vec::new();
+    let files = toml_files(&root);
+    for path in &files {
+        let rel = path
+            .strip_prefix(&root)
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/");
+        let start = Instant::now();
+        let (config, _warnings) =
+            scree_config::load(path, &[]).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        let sim = Simulation::new(&config).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        let took = start.elapsed();
+        if took > Duration::from_secs(2) {
+            println!("note: {rel} took {took:.1?} to build; its schedule is not snapshotted");
+            continue;
+        }
+        let name = rel.trim_end_matches(".toml").replace('/', "__");
+        insta::assert_snapshot!(name.as_str(), format!("# {rel}\n{}", sim.manifest()));
+        covered.push(rel);
+    }
+    for dir in ["impact", "box"] {
+        let all = toml_files(&root.join(dir));
+        assert!(!all.is_empty(), "configs/{dir} is empty");
+        for f in all {
+            let rel = f
+                .strip_prefix(&root)
+                .unwrap()
+                .to_string_lossy()
+                .replace('\\', "/");
+            assert!(covered.contains(&rel), "{rel} not covered");
+        }
+    }
+    println!(
+        "schedules: {} of {} scene files snapshotted",
+        covered.len(),
+        files.len()
+    );
+}
+
+/// The system names of a scene's schedule, per set.
+fn systems(text: &str, overrides: &[&str]) -> Vec<(StepSystems, String)> {
+    Simulation::new(&scene(text, overrides))
+        .unwrap()
+        .manifest()
+        .systems
+        .clone()
+}
+
+fn has(s: &[(StepSystems, String)], set: StepSystems, prefix: &str) -> bool {
+    s.iter().any(|(k, n)| *k == set && n.starts_with(prefix))
+}
+
+fn names(s: &[(StepSystems, String)]) -> Vec<&str> {
+    s.iter().map(|(_, n)| n.as_str()).collect()
+}
+
+#[test]
+fn frictionless_laws_keep_no_tangential_history() {
+    let wall = config_file("impact/base_wall.toml");
+    let linear = config_file("impact/linear_wall.toml");
+    for (text, kernel) in [(&wall, "ZhouNormalKernel"), (&linear, "LinearNormalKernel")] {
+        for rolling in ["0.0", "0.002"] {
+            let s = systems(
+                text,
+                &[
+                    "contact.sliding_friction=0.0",
+                    &format!("contact.rolling_friction={rolling}"),
+                ],
+            );
+            let n = names(&s);
+            assert!(
+                !n.iter().any(|n| n.starts_with("carry_pair_history")
+                    || n.starts_with("permute_wall_history")),
+                "{n:?}"
+            );
+            assert!(has(
+                &s,
+                StepSystems::Contact,
+                &format!("compute_pair_forces<{kernel}>")
+            ));
+            // Rotation is integrated only when rolling friction makes torques.
+            let rotation = n.iter().any(|n| n.starts_with("integrate_rotation"));
+            assert_eq!(rotation, rolling != "0.0", "{n:?}");
+        }
+        // With friction: the tangential history is carried.
+        let s = systems(text, &[]);
+        assert!(
+            has(&s, StepSystems::Broadphase, "carry_pair_history<"),
+            "{s:?}"
+        );
+        assert!(
+            has(&s, StepSystems::Broadphase, "permute_wall_history<"),
+            "{s:?}"
+        );
+    }
+}
+
+#[test]
+fn zero_rolling_friction_instantiates_the_false_systems() {
+    let wall = config_file("impact/base_wall.toml");
+    let linear = config_file("impact/linear_wall.toml");
+    for text in [&wall, &linear] {
+        for (mu, rotation) in [("0.5", Some("integrate_rotation<false>")), ("0.0", None)] {
+            let s = systems(
+                text,
+                &[
+                    "contact.rolling_friction=0.0",
+                    &format!("contact.sliding_friction={mu}"),
+                ],
+            );
+            let n = names(&s);
+            let gather: Vec<_> = n
+                .iter()
+                .filter(|n| n.starts_with("gather_pair_loads"))
+                .collect();
+            let walls: Vec<_> = n
+                .iter()
+                .filter(|n| n.starts_with("compute_wall_forces"))
+                .collect();
+            assert!(
+                gather.len() == 1 && gather[0].ends_with(", false>"),
+                "{n:?}"
+            );
+            assert!(walls.len() == 1 && walls[0].ends_with(", false>"), "{n:?}");
+            let rot: Vec<_> = n
+                .iter()
+                .filter(|n| n.starts_with("integrate_rotation"))
+                .collect();
+            match rotation {
+                Some(name) => assert!(rot.len() == 1 && *rot[0] == name, "{n:?}"),
+                None => assert!(rot.is_empty(), "{n:?}"),
+            }
+        }
+        // And μr > 0 gives the `true` systems.
+        let s = systems(text, &["contact.rolling_friction=0.002"]);
+        let n = names(&s);
+        assert!(
+            n.iter()
+                .any(|n| n.starts_with("gather_pair_loads") && n.ends_with(", true>"))
+        );
+        assert!(
+            n.iter()
+                .any(|n| n.starts_with("compute_wall_forces") && n.ends_with(", true>"))
+        );
+        assert!(n.contains(&"integrate_rotation<true>"), "{n:?}");
+    }
+}
+
+#[test]
+fn scenes_without_walls_have_no_wall_system() {
+    let pair = config_file("impact/base_pair.toml");
+    let box_ = config_file("box/settling_10k.toml");
+    for (text, overrides) in [
+        (&pair, vec![]),
+        (&pair, vec!["contact.sliding_friction=0.0"]),
+        (
+            &box_,
+            vec![
+                "scene.particles=100",
+                "scene.periodic=[\"x\", \"y\", \"z\"]",
+            ],
+        ),
+    ] {
+        let s = systems(text, &overrides);
+        let n = names(&s);
+        assert!(
+            !n.iter().any(|n| n.starts_with("compute_wall_forces")
+                || n.starts_with("permute_wall_history")
+                || n.starts_with("advance_walls")),
+            "{n:?}"
+        );
+        assert!(!s.iter().any(|(k, _)| *k == StepSystems::Wall), "{n:?}");
+    }
+    // The box with its walls has the wall system, but no wall motion (its walls are fixed).
+    let s = systems(&box_, &["scene.particles=100"]);
+    assert!(has(&s, StepSystems::Wall, "compute_wall_forces<"));
+    assert!(!has(&s, StepSystems::Wall, "advance_walls"));
+}
+
+#[test]
+fn only_a_moving_wall_surface_is_advanced() {
+    let pair = config_file("impact/base_pair.toml");
+    let plate = |motion: &str| {
+        format!(
+            "{pair}\n[[walls]]\nname = \"plate\"\nshape = \"plane\"\npoint = [0.0, -0.01, 0.0]\n\
+             normal = [0.0, 1.0, 0.0]\n{motion}"
+        )
+    };
+    // A plane spinning about its own normal maps onto itself: no advance_walls.
+    let still = plate("motion = { angular_velocity = [0.0, 2.0, 0.0] }\n");
+    let s = systems(&still, &[]);
+    assert!(has(&s, StepSystems::Wall, "compute_wall_forces<"));
+    assert!(!has(&s, StepSystems::Wall, "advance_walls"), "{s:?}");
+    let moving = plate("motion = { velocity = [0.0, 0.1, 0.0] }\n");
+    let s = systems(&moving, &[]);
+    assert!(has(&s, StepSystems::Wall, "advance_walls"), "{s:?}");
+}
