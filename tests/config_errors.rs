@@ -1,0 +1,263 @@
+//! Config errors tell the user what to change (scree_config's contract): an unknown contact model
+//! lists the registered ones and suggests the closest; an out-of-range value names the key, the
+//! value, the allowed range and the unit; an unknown key is rejected by name, in every table;
+//! and `--set` overrides are checked exactly like the file.
+
+use scree_config::SceneConfig;
+use scree_core::{ConfigError, Real};
+use scree_tests::config_file;
+
+/// The error of loading `text` with `overrides`.
+fn error(text: &str, overrides: &[&str]) -> ConfigError {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    match SceneConfig::from_toml(text, &overrides) {
+        Ok(_) => panic!("accepted: {overrides:?}\n{text}"),
+        Err(e) => e,
+    }
+}
+
+fn base() -> String {
+    config_file("impact/base_wall.toml")
+}
+
+fn linear() -> String {
+    config_file("impact/linear_wall.toml")
+}
+
+#[test]
+fn unknown_model_lists_the_registered_laws_and_suggests_the_closest() {
+    let typo = base().replace("\"zhou_hertz_mindlin\"", "\"zhou_hertz_mindln\"");
+    for e in [
+        error(&typo, &[]),
+        error(&base(), &["contact.model=zhou_hertz_mindln"]),
+    ] {
+        let text = e.to_string();
+        assert!(
+            matches!(&e, ConfigError::UnknownName { name, .. } if name == "zhou_hertz_mindln"),
+            "{e:?}"
+        );
+        assert!(
+            text.contains("did you mean `zhou_hertz_mindlin`?"),
+            "{text}"
+        );
+        for law in scree_contact::registered_laws() {
+            assert!(text.contains(law.name), "{text} lacks {}", law.name);
+        }
+        assert!(text.contains("contact model"), "{text}");
+    }
+    // A name far from every law gets the list but no guess.
+    let e = error(&base(), &["contact.model=dem"]).to_string();
+    assert!(
+        e.contains("registered:") && !e.contains("did you mean"),
+        "{e}"
+    );
+    // The same for scene types.
+    let e = error(&base(), &["scene.type=impakt"]).to_string();
+    assert!(
+        e.contains("did you mean `impact`?") && e.contains("box"),
+        "{e}"
+    );
+}
+
+/// Checks an out-of-range error: key, value, allowed range and unit, in the message too.
+fn assert_out_of_range(e: &ConfigError, key: &str, value: Real, allowed: &str, unit: &str) {
+    let ConfigError::OutOfRange {
+        key: k,
+        value: v,
+        allowed: a,
+        unit: u,
+    } = e
+    else {
+        panic!("not a range error: {e:?}");
+    };
+    assert_eq!(k, key, "{e}");
+    assert_eq!(*v, value, "{e}");
+    assert!(a.starts_with(allowed), "{e}: allowed `{a}`");
+    assert_eq!(u, unit, "{e}");
+    let text = e.to_string();
+    for part in [key, &value.to_string(), allowed, &format!("({unit})")] {
+        assert!(text.contains(part), "`{text}` lacks `{part}`");
+    }
+}
+
+#[test]
+fn out_of_range_values_name_key_value_range_and_unit() {
+    let cases: [(String, &str, &str, Real, &str, &str); 7] = [
+        (
+            base(),
+            "contact.poisson_ratio=1.2",
+            "contact.poisson_ratio",
+            1.2,
+            "-1 < value < 1",
+            "dimensionless",
+        ),
+        (
+            base(),
+            "contact.young_modulus=-1.0e7",
+            "contact.young_modulus",
+            -1.0e7,
+            "value > 0",
+            "Pa",
+        ),
+        (
+            linear(),
+            "contact.restitution=0.0",
+            "contact.restitution",
+            0.0,
+            "0 < value ≤ 1",
+            "dimensionless",
+        ),
+        (
+            base(),
+            "particles.diameter=-0.003",
+            "particles.diameter",
+            -0.003,
+            "value > 0",
+            "m",
+        ),
+        (base(), "time.dt=0.0", "time.dt", 0.0, "value > 0", "s"),
+        (
+            base(),
+            "contact.normal_damping=-1e-6",
+            "contact.normal_damping",
+            -1e-6,
+            "value ≥ 0",
+            "s",
+        ),
+        (
+            linear(),
+            "contact.normal_stiffness=0.0",
+            "contact.normal_stiffness",
+            0.0,
+            "value > 0",
+            "N/m",
+        ),
+    ];
+    for (text, set, key, value, allowed, unit) in &cases {
+        let by_override = error(text, &[set]);
+        assert_out_of_range(&by_override, key, *value, allowed, unit);
+        // The same value written in the file gives the same error.
+        let (path, raw) = set.split_once('=').unwrap();
+        let (table, field) = path.split_once('.').unwrap();
+        let edited = edit(text, table, field, raw);
+        assert_eq!(error(&edited, &[]), by_override, "{set}: file vs --set");
+    }
+}
+
+/// `text` with `field` of `[table]` set to `raw` (the key must be present).
+fn edit(text: &str, table: &str, field: &str, raw: &str) -> String {
+    let mut in_table = false;
+    let mut done = false;
+    let lines: Vec<String> = text
+        .lines()
+        .map(|l| {
+            let t = l.trim();
+            if t.starts_with('[') {
+                in_table = t == format!("[{table}]");
+            }
+            if in_table && !done && t.split('=').next().map(str::trim) == Some(field) {
+                done = true;
+                format!("{field} = {raw}")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    assert!(done, "{table}.{field} not in the file");
+    lines.join("\n") + "\n"
+}
+
+#[test]
+fn a_time_step_beyond_the_stability_bound_is_refused_with_the_bound() {
+    let config = scree_tests::scene(&base(), &["time.dt=1e-4"]);
+    let e = match scree_engine::Simulation::new(&config) {
+        Ok(_) => panic!("dt = 1e-4 s accepted"),
+        Err(e) => e,
+    };
+    let text = e.to_string();
+    assert!(
+        text.contains("time.dt") && text.contains("0.0001") && text.contains("(s)"),
+        "{text}"
+    );
+    assert!(
+        text.contains("steps per particle-particle collision"),
+        "{text}"
+    );
+}
+
+#[test]
+fn unknown_keys_are_rejected_by_name_in_every_table() {
+    let pair = config_file("impact/base_pair.toml");
+    let wall = |extra: &str| {
+        format!(
+            "{pair}\n[[walls]]\nname = \"plate\"\nshape = \"plane\"\npoint = [0.0, -0.01, 0.0]\n\
+             normal = [0.0, 1.0, 0.0]\n{extra}"
+        )
+    };
+    // The wall table itself is accepted.
+    SceneConfig::from_toml(&wall(""), &[]).unwrap_or_else(|e| panic!("{e}"));
+    let cases = [
+        (
+            base().replace("young_modulus", "youngs_modulus"),
+            "youngs_modulus",
+        ),
+        (base().replace("seed = 1", "sed = 1"), "sed"),
+        (base().replace("speed = 1.0", "spead = 1.0"), "spead"),
+        (
+            base().replace("density = 2500.0", "density = 2500.0\ncolour = 1"),
+            "colour",
+        ),
+        (base().replace("dt = 1.0e-8", "step = 1.0e-8"), "step"),
+        (linear().replace("restitution", "restitutio"), "restitutio"),
+        (base() + "\n[broadphase]\nskins = 1e-4\n", "skins"),
+        (wall("colour = \"red\"\n"), "colour"),
+        (wall("motion = { speed = 1.0 }\n"), "speed"),
+    ];
+    for (text, key) in &cases {
+        let e = error(text, &[]).to_string();
+        assert!(e.contains(&format!("`{key}`")), "{key}: {e}");
+        assert!(e.contains("unknown field"), "{key}: {e}");
+    }
+    // Overrides are checked like the file: an unknown key set from the command line fails too.
+    let e = error(&base(), &["contact.youngs_modulus=1e7"]).to_string();
+    assert!(
+        e.contains("`youngs_modulus`") && e.contains("unknown field"),
+        "{e}"
+    );
+    let e = error(&base(), &["scene.spead=2.0"]).to_string();
+    assert!(e.contains("`spead`"), "{e}");
+}
+
+#[test]
+fn overrides_are_checked_like_the_file() {
+    // contact.poisson_ratio = 2: the same range error from --set as from the file.
+    let e = error(&base(), &["contact.poisson_ratio=2"]);
+    assert_out_of_range(
+        &e,
+        "contact.poisson_ratio",
+        2.0,
+        "-1 < value < 1",
+        "dimensionless",
+    );
+    assert_eq!(
+        error(&edit(&base(), "contact", "poisson_ratio", "2.0"), &[]),
+        e
+    );
+    // A value of the wrong type is refused, naming the key.
+    let e = error(&base(), &["contact.poisson_ratio=\"half\""]).to_string();
+    assert!(e.contains("poisson_ratio"), "{e}");
+    // A malformed override names itself.
+    let e = error(&base(), &["contact.poisson_ratio"]).to_string();
+    assert!(
+        e.contains("contact.poisson_ratio") && e.contains("key.path=value"),
+        "{e}"
+    );
+    // A valid override is applied (and then checked): poisson 0.3 passes and is used.
+    let overrides = vec!["contact.poisson_ratio=0.3".to_string()];
+    let (config, _) = SceneConfig::from_toml(&base(), &overrides).unwrap();
+    assert!(
+        config.to_toml().contains("poisson_ratio = 0.3"),
+        "{}",
+        config.to_toml()
+    );
+}
