@@ -17,11 +17,17 @@ pub struct SolidBodyCheck {
     pub particles: Real,
 }
 
+/// Cells closer to the drum wall than this many cell sizes are left out of the solid-body check:
+/// spheres there roll along the smooth shell, so they lag its rigid rotation by a boundary slip
+/// that is not part of the passive bed's flow.
+pub const PASSIVE_WALL_MARGIN_CELLS: Real = 2.0;
+
 /// Compares the time-averaged velocity of cells deep in the passive region with the rigid
 /// rotation ω×r of the drum (`omega_z`, rad/s, about +z).
 ///
 /// A cell is used when its mean count per snapshot is at least `min_count`, its centre lies more
-/// than `min_depth` (m) below the fitted surface `fit`, and at least two cell sizes
+/// than `min_depth` (m) below the fitted surface `fit`, and at least
+/// [`PASSIVE_WALL_MARGIN_CELLS`] cell sizes
 /// inside the wall of the drum of `radius` (m). r is the mean position of the particles binned
 /// in the cell (so a partly filled cell is compared where its particles are). Returns `None`
 /// when no cell qualifies or ω = 0.
@@ -43,7 +49,7 @@ pub fn solid_body_check(
         if cell.count <= 0.0
             || cell.count < min_count
             || fit.depth_below(centre) <= min_depth
-            || centre.length() > radius - 2.0 * c
+            || centre.length() > radius - PASSIVE_WALL_MARGIN_CELLS * c
         {
             continue;
         }

@@ -5,8 +5,12 @@ use std::time::Instant;
 
 use scree_broadphase::NeighborList;
 use scree_config::SceneConfig;
-use scree_core::{ConfigResult, StepSystems};
+use std::path::Path;
+
+use scree_core::StepSystems;
+use scree_engine::RunError;
 use scree_engine::Simulation;
+use scree_scenes::DrumScene;
 use serde::Serialize;
 
 /// Seconds spent per set during the timed steps.
@@ -76,9 +80,15 @@ impl fmt::Display for BenchReport {
     }
 }
 
-/// Times `steps` steps of the scene from its initial state.
-pub fn run(config: &SceneConfig, steps: u64) -> ConfigResult<BenchReport> {
-    let mut sim = Simulation::new(config)?;
+/// Times `steps` steps of the scene: a drum from its settled, rotating state (cached in
+/// `state_file` after the first call; fill, settling and spin-up are not timed), any other scene
+/// from its initial state.
+pub fn run(config: &SceneConfig, steps: u64, state_file: &Path) -> Result<BenchReport, RunError> {
+    let mut sim = if config.scene.as_any().is::<DrumScene>() {
+        scree_scenes::drum::run::rotating_state(config, state_file)?
+    } else {
+        Simulation::new(config)?
+    };
     sim.step(); // first neighbour-list build and allocations, not timed
     let rebuilds_before = sim.world.resource::<NeighborList>().rebuilds;
     sim.start_timing();

@@ -180,7 +180,13 @@ fn run(cli: Cli) -> Result<(), RunError> {
             set,
         } => {
             let config = load(&file, &set)?;
-            let report = bench::run(&config, steps)?;
+            let stem = file
+                .file_stem()
+                .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
+            let state_file = PathBuf::from("out")
+                .join(".bench-state")
+                .join(format!("{stem}.state"));
+            let report = bench::run(&config, steps, &state_file)?;
             if json {
                 println!(
                     "{}",

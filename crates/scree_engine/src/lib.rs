@@ -7,6 +7,8 @@
 //! translation, and rotation only for laws that make torques. [`Simulation::step`] runs the
 //! schedule once. The [`ScheduleManifest`] lists what was built (`scree schedule`).
 
+pub mod state;
+
 use bevy_ecs::prelude::*;
 use scree_broadphase::BroadphaseConfig;
 use scree_config::{SceneConfig, SceneSetup};

@@ -412,6 +412,28 @@ impl<'a> DrumRun<'a> {
     }
 }
 
+/// A drum settled and turning at full speed: read from the state file `path` when it was made
+/// from the same resolved config, else filled, settled and spun up now and stored there.
+/// Contact history is not stored: a cached state starts with fresh contacts.
+pub fn rotating_state(config: &SceneConfig, path: &Path) -> Result<Simulation, RunError> {
+    let drum = drum_of(config)?;
+    let key = config.to_toml();
+    let cached = scree_engine::state::read_particles(path, &key).map_err(io_error(path))?;
+    let mut run = DrumRun::new(config, false)?;
+    match cached {
+        Some(particles) => {
+            *run.sim.particles_mut() = particles;
+            run.set_rotation(-drum.omega());
+        }
+        None => {
+            run.settle_and_spin_up()?;
+            scree_engine::state::write_particles(path, &key, run.sim.particles())
+                .map_err(io_error(path))?;
+        }
+    }
+    Ok(run.sim)
+}
+
 fn drum_of(config: &SceneConfig) -> Result<&DrumScene, RunError> {
     config
         .scene
