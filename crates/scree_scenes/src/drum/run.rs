@@ -185,6 +185,10 @@ impl SteadyState {
 pub struct DrumSummary {
     /// Dynamic angle of repose of the time-averaged free surface, degrees.
     pub dynamic_angle_of_repose_deg: Real,
+    /// Slope dy/dx of the fitted free surface (x right, y up, drum turning clockwise).
+    pub surface_slope: Real,
+    /// Height of the fitted free surface at x = 0, m.
+    pub surface_intercept_m: Real,
     /// Depth on the centre line where the streamwise velocity changes sign, m.
     pub flowing_layer_thickness_m: Real,
     /// The same in mean particle diameters.
@@ -471,6 +475,8 @@ pub fn run_drum(config: &SceneConfig, options: &RunOptions) -> Result<DrumSummar
     let rayleigh = rayleigh_time(config, run.sim.particles().min_radius());
     let summary = DrumSummary {
         dynamic_angle_of_repose_deg: m.dynamic_angle_of_repose_deg,
+        surface_slope: m.surface_slope,
+        surface_intercept_m: m.surface_intercept_m,
         flowing_layer_thickness_m: m.flowing_layer_thickness_m,
         flowing_layer_thickness_over_d: m.flowing_layer_thickness_diameters,
         max_surface_velocity_m_s: m.max_surface_velocity_m_s,

@@ -1,0 +1,283 @@
+//! The rotating drum (Qi et al. 2015): particle counts from the fill level, overlap-free filling,
+//! and a seeded small drum in the rolling regime checked against what steady rolling flow must
+//! satisfy — a stationary surface, no cataracting, particles inside the drum, the downslope flux
+//! of the flowing layer balanced by the rigid rotation of the bed, and the passive bed turning
+//! with the drum — plus the clear error of each bad drum config.
+
+use std::sync::OnceLock;
+
+use scree_broadphase::{BroadphaseConfig, NeighborList, PeriodicBox};
+use scree_core::{ConfigError, Real};
+use scree_scenes::{DrumScene, DrumSummary, RunOptions};
+use scree_tests::{config_file, rel, scene};
+
+fn drum(config: &scree_config::SceneConfig) -> &DrumScene {
+    config
+        .scene
+        .as_any()
+        .downcast_ref::<DrumScene>()
+        .expect("a drum")
+}
+
+#[test]
+fn fill_level_gives_the_papers_particle_counts() {
+    // 150 x 24 mm drum, 35 % fill, packing fraction 0.65: Qi et al. report 6832 (3 mm),
+    // 184,608 (1 mm) and 543 (7 mm) spheres.
+    let text = config_file("paper/base.toml").replace("particles = 6832", "fill_level = 0.35");
+    for (d, paper, tolerance) in [
+        (0.003, 6832.0, 0.01),
+        (0.001, 184_608.0, 0.01),
+        (0.007, 543.0, 0.012),
+    ] {
+        let config = scene(&text, &[&format!("particles.diameter={d}")]);
+        let n = drum(&config).particle_count(&config) as Real;
+        // 7 mm: the paper's 543 implies a packing fraction of 0.657; 0.65 gives 537 (-1.1 %),
+        // the one count the stated packing fraction cannot bring within 1 %.
+        assert!(rel(n, paper) < tolerance, "d = {d}: {n} vs {paper}");
+    }
+}
+
+#[test]
+fn the_largest_paper_drum_fills_without_overlaps() {
+    let config = scene(&config_file("paper/d1mm.toml"), &[]);
+    let setup = config.scene.setup(&config).expect("fills");
+    let mut particles = setup.particles;
+    assert_eq!(particles.len(), 184_608);
+    let r = 0.075;
+    assert!(
+        particles
+            .position
+            .iter()
+            .all(|x| x.x.hypot(x.y) + x.w <= r && x.z.abs() + x.w <= 0.012)
+    );
+    // Every candidate pair at zero skin is an overlap.
+    let bp = BroadphaseConfig {
+        skin: 1e-9,
+        sort_every: 0,
+        periodic: PeriodicBox::NONE,
+    };
+    let mut list = NeighborList::default();
+    list.rebuild(&mut particles, &bp);
+    let overlaps = (0..list.len())
+        .filter(|&k| {
+            let (a, b) = (
+                particles.position[list.i[k] as usize],
+                particles.position[list.j[k] as usize],
+            );
+            (a.truncate() - b.truncate()).length() < a.w + b.w
+        })
+        .count();
+    assert_eq!(overlaps, 0);
+}
+
+/// The seeded small drum of `configs/drum/small.toml`, run once for all the tests below.
+fn small_drum() -> &'static DrumSummary {
+    static RUN: OnceLock<DrumSummary> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let config = scene(&config_file("drum/small.toml"), &[]);
+        let out_dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("small_drum");
+        scree_scenes::run_drum(
+            &config,
+            &RunOptions {
+                out_dir,
+                progress: false,
+            },
+        )
+        .expect("the small drum runs")
+    })
+}
+
+#[test]
+fn small_drum_reaches_a_steady_rolling_flow() {
+    let s = small_drum();
+    assert!(s.steady_state.steady, "{:?}", s.steady_state);
+    assert!(s.steady_state.angle_drift_deg < 2.0 && s.steady_state.angle_change_deg < 2.0);
+    // Rolling regime: a surface inclined well below 90°, a flowing layer of a few diameters,
+    // surface velocity of the order of the wall speed.
+    assert!(
+        (25.0..60.0).contains(&s.dynamic_angle_of_repose_deg),
+        "{}",
+        s.dynamic_angle_of_repose_deg
+    );
+    assert!((1.0..10.0).contains(&s.flowing_layer_thickness_over_d));
+    assert!((0.5..5.0).contains(&s.surface_velocity_over_wall_speed));
+    // Mass balance across the centre line: the layer carries down what the bed carries up.
+    assert!(
+        s.flux_balance_rel < 0.10,
+        "flux balance {}",
+        s.flux_balance_rel
+    );
+    // The settled bed packs looser than the nominal 0.65 and stands higher than 35 %.
+    assert!(
+        (0.45..0.65).contains(&s.settled_solid_fraction),
+        "{}",
+        s.settled_solid_fraction
+    );
+    assert!(s.settled_fill_level > 0.35);
+}
+
+#[test]
+fn small_drum_has_no_cataracting_and_keeps_every_particle_inside() {
+    let s = small_drum();
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("small_drum");
+    let field = std::fs::read_to_string(dir.join("field.csv")).expect("field.csv");
+    let header: Vec<&str> = field.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (x, y, phi) = (col("x"), col("y"), col("solid_fraction"));
+    let cells: Vec<(Real, Real, Real)> = field
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<Real> = l.split(',').map(|t| t.parse().unwrap()).collect();
+            (v[x], v[y], v[phi])
+        })
+        .collect();
+    // No particles in flight: every cell more than 4 d above the fitted free surface (and clear of
+    // the shell, where the surface bends up the rising wall) is empty.
+    let (d, r) = (0.004, 0.040);
+    let flying: Real = cells
+        .iter()
+        .filter(|c| {
+            c.1 > s.surface_intercept_m + s.surface_slope * c.0 + 4.0 * d
+                && c.0.hypot(c.1) < r - 2.0 * d
+        })
+        .map(|c| c.2)
+        .fold(0.0, Real::max);
+    assert!(
+        flying < 0.02,
+        "solid fraction {flying} more than 4 d above the free surface"
+    );
+    // Inside the drum: no cell holding particles lies beyond the shell.
+    assert!(
+        cells
+            .iter()
+            .all(|c| c.0.hypot(c.1) <= 0.040 + 0.004 || c.2 == 0.0)
+    );
+}
+
+#[test]
+fn small_drum_passive_bed_turns_with_the_drum() {
+    // The bed well below the flowing layer turns rigidly with the drum, apart from the slip of
+    // the spheres rolling along the smooth shell: measured 0.119 here (count-weighted mean of
+    // |u − ω×r|/(ωr)), 0.057 in configs/quick.toml with more layers between layer and shell.
+    let e = small_drum()
+        .passive_solid_body_error
+        .expect("passive cells");
+    assert!(e < 0.15, "passive bed error {e}");
+}
+
+#[derive(serde::Serialize)]
+struct RoundedMetrics {
+    particles: usize,
+    steady: bool,
+    angle_of_repose_deg: String,
+    flowing_layer_thickness_over_d: String,
+    surface_velocity_over_wall_speed: String,
+}
+
+#[test]
+fn small_drum_metrics_snapshot() {
+    let s = small_drum();
+    insta::assert_yaml_snapshot!(RoundedMetrics {
+        particles: s.particles,
+        steady: s.steady_state.steady,
+        angle_of_repose_deg: format!("{:.0}", s.dynamic_angle_of_repose_deg),
+        flowing_layer_thickness_over_d: format!("{:.0}", s.flowing_layer_thickness_over_d),
+        surface_velocity_over_wall_speed: format!("{:.1}", s.surface_velocity_over_wall_speed),
+    });
+}
+
+/// The error of the small drum with `overrides`.
+fn error(overrides: &[&str]) -> String {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let text = config_file("drum/small.toml");
+    let result = scree_config::SceneConfig::from_toml(&text, &overrides)
+        .and_then(|(c, _)| scree_engine::resolve_dt(&c).map(|_| ()));
+    match result {
+        Ok(()) => panic!("accepted {overrides:?}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn bad_drum_configs_name_key_value_range_and_unit() {
+    let cases: [(&[&str], &[&str]); 8] = [
+        (
+            &["scene.diameter=-0.1"],
+            &["scene.diameter", "-0.1", "value > 0", "(m)"],
+        ),
+        (
+            &["scene.length=0"],
+            &["scene.length", "= 0", "value > 0", "(m)"],
+        ),
+        (
+            &["particles.diameter=-0.004"],
+            &["particles.diameter", "-0.004", "value > 0", "(m)"],
+        ),
+        (
+            &["scene.fill_level=1.2"],
+            &[
+                "scene.fill_level",
+                "1.2",
+                "0 < value < 1",
+                "fraction of the drum volume",
+            ],
+        ),
+        (
+            &["scene.fill_level=0"],
+            &["scene.fill_level", "= 0", "0 < value < 1"],
+        ),
+        (
+            &["particles.diameter=0.01"],
+            &[
+                "particles.diameter",
+                "0.01",
+                "0.008",
+                "a tenth of the drum diameter",
+            ],
+        ),
+        (
+            &["scene.rpm=30"],
+            &["scene.rpm", "scene.froude", "both given"],
+        ),
+        (
+            &["time.dt=1e-3"],
+            &[
+                "time.dt",
+                "0.001",
+                "value ≤",
+                "(s",
+                "steps per particle-particle collision",
+            ],
+        ),
+    ];
+    for (overrides, needles) in cases {
+        let e = error(overrides);
+        for n in needles {
+            assert!(e.contains(n), "{overrides:?}: `{e}` lacks `{n}`");
+        }
+    }
+    let mut neither = config_file("drum/small.toml").replace("froude = 0.0894\n", "");
+    let e = scree_config::SceneConfig::from_toml(&neither, &[])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("scene.rpm") && e.contains("neither given"),
+        "{e}"
+    );
+    neither = config_file("drum/small.toml").replace("fill_level = 0.35\n", "");
+    let e = scree_config::SceneConfig::from_toml(&neither, &[])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("scene.fill_level") && e.contains("scene.particles"),
+        "{e}"
+    );
+    assert!(matches!(
+        scree_config::SceneConfig::from_toml(
+            &config_file("drum/small.toml"),
+            &["scene.fill_level=2".into()]
+        ),
+        Err(ConfigError::OutOfRange { .. })
+    ));
+}
