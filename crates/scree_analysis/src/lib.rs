@@ -17,6 +17,7 @@
 //! - [`solid_body_check`]: how far the deep passive bed is from rigid rotation ω×r.
 //! - [`analyse`] → [`DrumMetrics`]: all of the above in one call; [`AnalysisError`] says what
 //!   failed.
+//! - [`write_particles_vtp`]: particle snapshots for ParaView.
 //! - Output: [`write_field_csv`], [`write_profile_csv`], [`write_metrics_json`] (atomic writes),
 //!   [`plot_field_png`], [`plot_profile_png`] (plotters bitmap backend; text in DejaVu Sans,
 //!   embedded, so no system font is needed).
@@ -28,6 +29,7 @@ mod output;
 mod passive;
 mod plot;
 mod profile;
+mod snapshot;
 mod surface;
 
 pub use error::AnalysisError;
@@ -42,4 +44,5 @@ pub use plot::{FIELD_PNG_SIZE, PROFILE_PNG_SIZE, plot_field_png, plot_profile_pn
 pub use profile::{
     CentreLine, CentreLineProfile, FLUX_SUBSTEP, FluxBalance, ProfilePoint, flux_balance,
 };
+pub use snapshot::write_particles_vtp;
 pub use surface::{FreeSurface, SurfaceFit, fit_surface};

@@ -252,6 +252,8 @@ pub struct DrumRun<'a> {
     /// Wall-clock seconds spent stepping.
     pub wall_time: Real,
     bar: ProgressBar,
+    /// Steps between particle snapshots and their directory (`output.snapshot_interval` > 0).
+    snapshots: Option<(u64, PathBuf)>,
 }
 
 impl<'a> DrumRun<'a> {
@@ -277,7 +279,30 @@ impl<'a> DrumRun<'a> {
             config,
             wall_time: 0.0,
             bar,
+            snapshots: None,
         })
+    }
+
+    /// Writes a ParaView snapshot (`particles_<step>.vtp`) to `dir` every
+    /// `output.snapshot_interval` seconds of simulated time (none when it is 0).
+    pub fn write_snapshots_to(&mut self, dir: &Path) {
+        let interval = self.config.output.snapshot_interval;
+        if interval > 0.0 {
+            self.snapshots = Some((self.steps_for(interval).max(1), dir.to_path_buf()));
+        }
+    }
+
+    fn write_snapshot_if_due(&self) -> Result<(), RunError> {
+        let Some((every, dir)) = &self.snapshots else {
+            return Ok(());
+        };
+        let step = self.sim.clock().step;
+        if !step.is_multiple_of(*every) {
+            return Ok(());
+        }
+        std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+        let path = dir.join(format!("particles_{step:010}.vtp"));
+        scree_analysis::write_particles_vtp(&path, self.sim.particles()).map_err(io_error(&path))
     }
 
     /// Steps of `seconds` of simulated time at the current dt.
@@ -312,6 +337,7 @@ impl<'a> DrumRun<'a> {
             for k in 0..n {
                 before_step(self, done + k);
                 self.sim.step();
+                self.write_snapshot_if_due()?;
             }
             self.wall_time += start.elapsed().as_secs_f64();
             done += n;
@@ -463,9 +489,19 @@ fn io_error(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
 pub fn run_drum(config: &SceneConfig, options: &RunOptions) -> Result<DrumSummary, RunError> {
     let drum = drum_of(config)?;
     let mut run = DrumRun::new(config, options.progress)?;
-    let (settled_solid_fraction, settled_fill_level) = run.settle_and_spin_up()?;
-    let window_start = run.approach_and_sample()?;
-    let analysis = run.analyse()?;
+    run.write_snapshots_to(&options.out_dir.join("snapshots"));
+    let phases = run
+        .settle_and_spin_up()
+        .and_then(|settled| Ok((settled, run.approach_and_sample()?)))
+        .and_then(|phases| Ok((phases, run.analyse()?)));
+    let (((settled_solid_fraction, settled_fill_level), window_start), analysis) = match phases {
+        Ok(done) => done,
+        Err(e) => {
+            run.bar.abandon();
+            write_failure(&options.out_dir, &e, &run)?;
+            return Err(e);
+        }
+    };
     let sampler = run.sim.world.resource::<DrumSampler>();
     let steady_state = SteadyState::assess(&sampler.series, window_start, drum.period());
     let clock = run.sim.clock();
@@ -506,6 +542,25 @@ pub fn run_drum(config: &SceneConfig, options: &RunOptions) -> Result<DrumSummar
     };
     write_outputs(&options.out_dir, &summary, &analysis, &sampler.field, drum)?;
     Ok(summary)
+}
+
+/// What a failed run leaves behind: `failure.json` with the diagnosis and the flow-state series
+/// recorded so far, and `failure.vtp`, the last particle state, for inspection in ParaView.
+fn write_failure(dir: &Path, error: &RunError, run: &DrumRun) -> Result<(), RunError> {
+    std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+    let clock = run.sim.clock();
+    let report = serde_json::json!({
+        "error": error.to_string(),
+        "step": clock.step,
+        "simulated_time_s": clock.time,
+        "flow_state": run.sim.world.resource::<DrumSampler>().series,
+    });
+    let path = dir.join("failure.json");
+    let text =
+        serde_json::to_string_pretty(&report).map_err(|e| RunError::Output(e.to_string()))?;
+    scree_analysis::write_atomic(&path, text.as_bytes()).map_err(io_error(&path))?;
+    let path = dir.join("failure.vtp");
+    scree_analysis::write_particles_vtp(&path, run.sim.particles()).map_err(io_error(&path))
 }
 
 fn write_outputs(
