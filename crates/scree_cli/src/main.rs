@@ -11,7 +11,7 @@ mod check;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 use scree_config::SceneConfig;
 use scree_core::ConfigError;
 use scree_engine::RunError;
@@ -28,107 +28,118 @@ struct Cli {
     command: Command,
 }
 
+/// The scene file and its overrides, common to every command that reads one.
+#[derive(Args)]
+struct SceneArgs {
+    /// Scene file.
+    file: PathBuf,
+    /// Override a config key: `--set key.path=value` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+impl SceneArgs {
+    /// Loads and checks the scene, logging its warnings.
+    fn load(&self) -> Result<SceneConfig, ConfigError> {
+        let (config, warnings) = scree_config::load(&self.file, &self.set)?;
+        for w in warnings {
+            tracing::warn!("{w}");
+        }
+        Ok(config)
+    }
+
+    /// The file name without extension, naming outputs.
+    fn stem(&self) -> String {
+        self.file
+            .file_stem()
+            .map_or("scene".into(), |s| s.to_string_lossy().into_owned())
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Run a scene (the rotating drum) through all its phases and write its results.
     Run {
-        /// Scene file.
-        file: PathBuf,
+        #[command(flatten)]
+        scene: SceneArgs,
         /// Output directory (default: out/<config name>/).
         #[arg(long)]
         out: Option<PathBuf>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
-        /// Override a config key: `--set key.path=value` (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
     },
     /// Validate a scene without running it and print its derived quantities.
     Check {
-        /// Scene file.
-        file: PathBuf,
+        #[command(flatten)]
+        scene: SceneArgs,
         /// Print JSON.
         #[arg(long)]
         json: bool,
         /// Skip the short calibration run that estimates the wall time.
         #[arg(long)]
         no_calibration: bool,
-        /// Override a config key: `--set key.path=value` (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
     },
     /// Simulate one binary impact (`[scene] type = "impact"`) and print what it measured.
     Impact {
-        /// Scene file.
-        file: PathBuf,
+        #[command(flatten)]
+        scene: SceneArgs,
         /// Print JSON.
         #[arg(long)]
         json: bool,
-        /// Override a config key: `--set key.path=value` (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
     },
     /// Time N steps of a scene and report particle-steps per second and the time per set.
     Bench {
-        /// Scene file.
-        file: PathBuf,
+        #[command(flatten)]
+        scene: SceneArgs,
         /// Steps to time.
         #[arg(long, default_value_t = 1000)]
         steps: u64,
         /// Print JSON.
         #[arg(long)]
         json: bool,
-        /// Override a config key: `--set key.path=value` (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
     },
     /// List the registered contact laws and scene kinds.
     Laws,
     /// Print the systems a scene's schedule runs, per set.
     Schedule {
-        /// Scene file.
-        file: PathBuf,
-        /// Override a config key: `--set key.path=value` (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
+        #[command(flatten)]
+        scene: SceneArgs,
     },
 }
 
-fn load(file: &PathBuf, set: &[String]) -> Result<SceneConfig, ConfigError> {
-    let (config, warnings) = scree_config::load(file, set)?;
-    for w in warnings {
-        tracing::warn!("{w}");
+/// Prints a report as pretty JSON or as text.
+fn print_report<R: serde::Serialize + std::fmt::Debug>(
+    report: &R,
+    json: bool,
+    text: impl FnOnce(&R) -> String,
+) {
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(report).expect("reports serialise")
+        );
+    } else {
+        print!("{}", text(report));
     }
-    Ok(config)
 }
 
 fn run(cli: Cli) -> Result<(), RunError> {
     match cli.command {
-        Command::Run {
-            file,
-            out,
-            quiet,
-            set,
-        } => {
-            let config = load(&file, &set)?;
-            let name = file
-                .file_stem()
-                .map_or("run".into(), |s| s.to_string_lossy().into_owned());
-            let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(name));
+        Command::Run { scene, out, quiet } => {
+            let config = scene.load()?;
+            let out_dir = out.unwrap_or_else(|| PathBuf::from("out").join(scene.stem()));
             tracing::info!(
                 "running {} ({} scene) into {}",
-                file.display(),
+                scene.file.display(),
                 config.scene_type(),
                 out_dir.display()
             );
-            let summary = scree_scenes::run_drum(
-                &config,
-                &RunOptions {
-                    out_dir: out_dir.clone(),
-                    progress: !quiet,
-                },
-            )?;
+            let options = RunOptions {
+                out_dir: out_dir.clone(),
+                progress: !quiet,
+            };
+            let summary = scree_scenes::run_drum(&config, &options)?;
             if !quiet {
                 println!(
                     "angle of repose {:.2} deg, flowing layer {:.2} d, surface velocity {:.3} wR, steady: {}; {} particles, {} steps in {:.1} s ({:.3e} particle-steps/s)",
@@ -145,56 +156,25 @@ fn run(cli: Cli) -> Result<(), RunError> {
             }
         }
         Command::Check {
-            file,
+            scene,
             json,
             no_calibration,
-            set,
         } => {
-            let (config, warnings) = scree_config::load(&file, &set)?;
+            let (config, warnings) = scree_config::load(&scene.file, &scene.set)?;
             let report = check::check(&config, warnings, !no_calibration)?;
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&report).expect("report serialises")
-                );
-            } else {
-                print!("{report}");
-            }
+            print_report(&report, json, |r| r.to_string());
         }
-        Command::Impact { file, json, set } => {
-            let config = load(&file, &set)?;
-            let report = scree_scenes::run_impact(&config)?;
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&report).expect("report serialises")
-                );
-            } else {
-                println!("{report:#?}");
-            }
+        Command::Impact { scene, json } => {
+            let report = scree_scenes::run_impact(&scene.load()?)?;
+            print_report(&report, json, |r| format!("{r:#?}\n"));
         }
-        Command::Bench {
-            file,
-            steps,
-            json,
-            set,
-        } => {
-            let config = load(&file, &set)?;
-            let stem = file
-                .file_stem()
-                .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
+        Command::Bench { scene, steps, json } => {
+            let config = scene.load()?;
             let state_file = PathBuf::from("out")
                 .join(".bench-state")
-                .join(format!("{stem}.state"));
+                .join(format!("{}.state", scene.stem()));
             let report = bench::run(&config, steps, &state_file)?;
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&report).expect("report serialises")
-                );
-            } else {
-                print!("{report}");
-            }
+            print_report(&report, json, |r| r.to_string());
         }
         Command::Laws => {
             println!("contact laws ([contact] model = ...):");
@@ -206,9 +186,8 @@ fn run(cli: Cli) -> Result<(), RunError> {
                 println!("  {:<24} {}", scene.name, scene.summary);
             }
         }
-        Command::Schedule { file, set } => {
-            let config = load(&file, &set)?;
-            let sim = scree_engine::Simulation::new(&config)?;
+        Command::Schedule { scene } => {
+            let sim = scree_engine::Simulation::new(&scene.load()?)?;
             print!("{}", sim.manifest());
         }
     }

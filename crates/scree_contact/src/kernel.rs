@@ -1,4 +1,4 @@
-use scree_core::{Real, Vec3};
+use scree_core::{ConfigError, ConfigResult, Real, Vec3};
 
 /// Geometry and kinematics of one contact, as seen from body i (a particle) against body j
 /// (another particle, or a wall of infinite radius and mass).
@@ -29,6 +29,25 @@ impl ContactPoint {
     pub fn slip_velocity(&self) -> Vec3 {
         self.velocity - self.normal_velocity() * self.normal
     }
+
+    /// A stored tangential displacement (m) turned into this contact's tangent plane with its
+    /// length kept, so that a pair whose normal rotates rigidly keeps the same tangential state.
+    #[inline]
+    pub fn turn_into_tangent_plane(&self, displacement: Vec3) -> Vec3 {
+        let in_plane = displacement - displacement.dot(self.normal) * self.normal;
+        match in_plane.length_squared() {
+            l2 if l2 > 0.0 => in_plane * (displacement.length_squared() / l2).sqrt(),
+            _ => Vec3::ZERO,
+        }
+    }
+}
+
+/// Checks the friction coefficients every law has: `contact.sliding_friction` and
+/// `contact.rolling_friction`, both dimensionless and ≥ 0.
+pub fn check_friction(sliding: Real, rolling: Real) -> ConfigResult<()> {
+    ConfigError::check_non_negative("contact.sliding_friction", sliding, "dimensionless")?;
+    ConfigError::check_non_negative("contact.rolling_friction", rolling, "dimensionless")?;
+    Ok(())
 }
 
 /// What a kernel returns for one contact.

@@ -53,13 +53,7 @@ impl PairKernel for LinearKernel {
     #[inline(always)]
     fn force(&self, c: &ContactPoint, history: &mut Vec3, dt: Real) -> ContactForce {
         let normal = self.normal.normal_force(c);
-        let n = c.normal;
-        let old = *history;
-        let in_plane = old - old.dot(n) * n;
-        let turned = match in_plane.length_squared() {
-            l2 if l2 > 0.0 => in_plane * (old.length_squared() / l2).sqrt(),
-            _ => Vec3::ZERO,
-        };
+        let turned = c.turn_into_tangent_plane(*history);
         let mut ds = turned + c.slip_velocity() * dt;
         let cap = self.sliding_friction * normal.abs();
         let len = ds.length();

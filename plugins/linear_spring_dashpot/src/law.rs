@@ -1,4 +1,4 @@
-use scree_contact::{ContactLaw, InstalledLaw, LawBundle, LawRegistration};
+use scree_contact::{ContactLaw, InstalledLaw, LawBundle, LawRegistration, check_friction};
 use scree_core::{ConfigError, ConfigResult, PI, Real};
 use serde::{Deserialize, Serialize};
 
@@ -58,16 +58,7 @@ impl ContactLaw for LinearSpringDashpot {
             Some((1.0, false)),
             "dimensionless",
         )?;
-        ConfigError::check_non_negative(
-            "contact.sliding_friction",
-            self.sliding_friction,
-            "dimensionless",
-        )?;
-        ConfigError::check_non_negative(
-            "contact.rolling_friction",
-            self.rolling_friction,
-            "dimensionless",
-        )?;
+        check_friction(self.sliding_friction, self.rolling_friction)?;
         Ok(Vec::new())
     }
 

@@ -73,13 +73,7 @@ impl ZhouKernel {
         history: &mut TangentialDisplacement,
         dt: Real,
     ) -> Vec3 {
-        let n = c.normal;
-        let old = history.0;
-        let in_plane = old - old.dot(n) * n;
-        let turned = match in_plane.length_squared() {
-            l2 if l2 > 0.0 => in_plane * (old.length_squared() / l2).sqrt(),
-            _ => Vec3::ZERO,
-        };
+        let turned = c.turn_into_tangent_plane(history.0);
         let mut ds = turned + c.slip_velocity() * dt;
         let limit = self.slip_limit(c.overlap);
         let len = ds.length();

@@ -1,4 +1,4 @@
-use scree_contact::{ContactLaw, InstalledLaw, LawBundle, LawRegistration};
+use scree_contact::{ContactLaw, InstalledLaw, LawBundle, LawRegistration, check_friction};
 use scree_core::{ConfigError, ConfigResult, Real};
 use serde::{Deserialize, Serialize};
 
@@ -110,16 +110,7 @@ impl ContactLaw for ZhouHertzMindlin {
             self.poisson_ratio,
             &mut warnings,
         )?;
-        ConfigError::check_non_negative(
-            "contact.sliding_friction",
-            self.sliding_friction,
-            "dimensionless",
-        )?;
-        ConfigError::check_non_negative(
-            "contact.rolling_friction",
-            self.rolling_friction,
-            "dimensionless",
-        )?;
+        check_friction(self.sliding_friction, self.rolling_friction)?;
         ConfigError::check_non_negative("contact.normal_damping", self.normal_damping, "s")?;
         if let Some(w) = &self.wall {
             check_elastic(
