@@ -100,7 +100,10 @@ fn names(s: &[(StepSystems, String)]) -> Vec<&str> {
 fn frictionless_laws_keep_no_tangential_history() {
     let wall = config_file("impact/base_wall.toml");
     let linear = config_file("impact/linear_wall.toml");
-    for (text, kernel) in [(&wall, "ZhouNormalKernel"), (&linear, "LinearNormalKernel")] {
+    for (text, kernel) in [
+        (&wall, "NormalOnly<ZhouNormalKernel>"),
+        (&linear, "NormalOnly<LinearNormalKernel>"),
+    ] {
         for rolling in ["0.0", "0.002"] {
             let s = systems(
                 text,

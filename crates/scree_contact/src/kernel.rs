@@ -103,3 +103,27 @@ pub trait PairKernel: Copy + Send + Sync + 'static {
     /// Force of one touching contact (`c.overlap > 0`); `dt` is the time step, s.
     fn force(&self, c: &ContactPoint, history: &mut Self::History, dt: Real) -> ContactForce;
 }
+
+/// The normal part of a law, on its own: what a law installs when μ = 0.
+pub trait NormalForce: Copy + Send + Sync + std::fmt::Debug + 'static {
+    /// Normal force of a touching contact along `c.normal`, N (positive repels).
+    fn normal_force(&self, c: &ContactPoint) -> Real;
+}
+
+/// A frictionless kernel made of a law's [`NormalForce`]: no history, no tangential force, so
+/// the schedule carries no history and computes no torques.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NormalOnly<N: NormalForce>(pub N);
+
+impl<N: NormalForce> PairKernel for NormalOnly<N> {
+    type History = ();
+    const HAS_TANGENTIAL: bool = false;
+
+    #[inline(always)]
+    fn force(&self, c: &ContactPoint, _: &mut (), _dt: Real) -> ContactForce {
+        ContactForce {
+            normal: self.0.normal_force(c),
+            tangential: Vec3::ZERO,
+        }
+    }
+}

@@ -20,7 +20,7 @@ mod kernel;
 mod law;
 mod systems;
 
-pub use kernel::{ContactForce, ContactPoint, PairKernel, check_friction};
+pub use kernel::{ContactForce, ContactPoint, NormalForce, NormalOnly, PairKernel, check_friction};
 pub use law::{
     ContactLaw, ContactProbe, InstalledLaw, LawBundle, LawRegistration, SceneNeeds, registered_laws,
 };

@@ -156,13 +156,8 @@ impl HertzImpact {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::base::{NU, R, RHO, Y};
     use crate::rel;
-
-    /// Base material of the reference (§1.2): Y = 1e7 Pa, σ = 0.5, ρ = 2500 kg/m³, d = 3 mm.
-    const Y: Real = 1e7;
-    const NU: Real = 0.5;
-    const RHO: Real = 2500.0;
-    const R: Real = 1.5e-3;
 
     /// Rows of the table in reference §1.2: (v m/s, δ_max µm, δ_max/R, F_max N, t_c s).
     const PP: [(Real, Real, Real, Real, Real); 3] = [

@@ -27,6 +27,21 @@ pub mod timestep;
 
 pub use scree_core::Real;
 
+/// The base material of the reference (§1.2, Qi et al. 2015 Table 1), shared by this crate's
+/// tests: Y (Pa), σ, ρ (kg/m³) and the radius R (m) of the 3 mm spheres.
+#[cfg(test)]
+pub(crate) mod base {
+    use super::Real;
+    /// Young's modulus, Pa.
+    pub const Y: Real = 1e7;
+    /// Poisson's ratio.
+    pub const NU: Real = 0.5;
+    /// Density, kg/m³.
+    pub const RHO: Real = 2500.0;
+    /// Radius, m.
+    pub const R: Real = 1.5e-3;
+}
+
 /// Relative difference |a − b| / |b| (dimensionless), used by the tests of this crate.
 #[cfg(test)]
 pub(crate) fn rel(a: Real, b: Real) -> Real {

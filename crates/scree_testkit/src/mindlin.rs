@@ -69,12 +69,10 @@ pub fn tangential_normal_frequency_ratio(poisson: Real) -> Real {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::base::{NU, Y};
     use crate::elastic::effective_shear_modulus;
     use crate::hertz::{HertzImpact, contact_radius};
     use crate::rel;
-
-    const Y: Real = 1e7;
-    const NU: Real = 0.5;
     const MU: Real = 0.5;
     const DN: Real = 1e-5;
 

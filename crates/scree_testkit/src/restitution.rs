@@ -139,13 +139,9 @@ pub fn restitution_ode_steps(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::base::{NU, R, RHO, Y};
     use crate::hertz::HertzImpact;
     use crate::rel;
-
-    const Y: Real = 1e7;
-    const NU: Real = 0.5;
-    const RHO: Real = 2500.0;
-    const R: Real = 1.5e-3;
     const ETA: Real = 1e-6;
 
     /// A row of the e columns of reference §1.2: (v m/s, e_ODE clamp, e_ODE no clamp, e_Padé).

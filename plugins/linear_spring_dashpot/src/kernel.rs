@@ -1,6 +1,6 @@
 //! Pure force functions of the law; no ECS, no allocation.
 
-use scree_contact::{ContactForce, ContactPoint, PairKernel};
+use scree_contact::{ContactForce, ContactPoint, NormalForce, PairKernel};
 use scree_core::{Real, Vec3};
 
 /// Linear spring and dashpot along the normal: the whole law when μ = 0.
@@ -12,25 +12,12 @@ pub struct LinearNormalKernel {
     pub damping_ratio: Real,
 }
 
-impl LinearNormalKernel {
+impl NormalForce for LinearNormalKernel {
     /// F_n = k_n·δn − 2ζ√(k_n m*)·(v·n̂), N.
     #[inline(always)]
-    pub fn normal_force(&self, c: &ContactPoint) -> Real {
+    fn normal_force(&self, c: &ContactPoint) -> Real {
         let damping = 2.0 * self.damping_ratio * (self.stiffness * c.effective_mass).sqrt();
         self.stiffness * c.overlap - damping * c.normal_velocity()
-    }
-}
-
-impl PairKernel for LinearNormalKernel {
-    type History = ();
-    const HAS_TANGENTIAL: bool = false;
-
-    #[inline(always)]
-    fn force(&self, c: &ContactPoint, _: &mut (), _dt: Real) -> ContactForce {
-        ContactForce {
-            normal: self.normal_force(c),
-            tangential: Vec3::ZERO,
-        }
     }
 }
 

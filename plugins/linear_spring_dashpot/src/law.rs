@@ -1,4 +1,6 @@
-use scree_contact::{ContactLaw, InstalledLaw, LawBundle, LawRegistration, check_friction};
+use scree_contact::{
+    ContactLaw, InstalledLaw, LawBundle, LawRegistration, NormalOnly, check_friction,
+};
 use scree_core::{ConfigError, ConfigResult, PI, Real};
 use serde::{Deserialize, Serialize};
 
@@ -96,8 +98,8 @@ impl ContactLaw for LinearSpringDashpot {
             })
         } else {
             Box::new(LawBundle {
-                pair: normal,
-                wall: normal,
+                pair: NormalOnly(normal),
+                wall: NormalOnly(normal),
                 rolling_friction: self.rolling_friction,
             })
         })

@@ -1,6 +1,6 @@
 //! Pure force functions of the law; no ECS, no allocation. The CPU systems call them per contact.
 
-use scree_contact::{ContactForce, ContactPoint, PairKernel};
+use scree_contact::{ContactForce, ContactPoint, NormalForce, PairKernel};
 use scree_core::{Real, Vec3};
 
 /// Hertz normal force with Zhou's viscous damping (eq. 3): the whole law when μ = 0.
@@ -14,28 +14,15 @@ pub struct ZhouNormalKernel {
     pub clamp: bool,
 }
 
-impl ZhouNormalKernel {
+impl NormalForce for ZhouNormalKernel {
     /// F_n = E√R̄·√δn·[(2/3)δn − η_n·(v·n̂)], N (clamped at 0 if so configured).
     #[inline(always)]
-    pub fn normal_force(&self, c: &ContactPoint) -> Real {
+    fn normal_force(&self, c: &ContactPoint) -> Real {
         let root = (c.effective_radius * c.overlap).sqrt();
         let f = self.modulus
             * root
             * (2.0 / 3.0 * c.overlap - self.normal_damping * c.normal_velocity());
         if self.clamp { f.max(0.0) } else { f }
-    }
-}
-
-impl PairKernel for ZhouNormalKernel {
-    type History = ();
-    const HAS_TANGENTIAL: bool = false;
-
-    #[inline(always)]
-    fn force(&self, c: &ContactPoint, _: &mut (), _dt: Real) -> ContactForce {
-        ContactForce {
-            normal: self.normal_force(c),
-            tangential: Vec3::ZERO,
-        }
     }
 }
 

@@ -1,4 +1,6 @@
-use scree_contact::{ContactLaw, InstalledLaw, LawBundle, LawRegistration, check_friction};
+use scree_contact::{
+    ContactLaw, InstalledLaw, LawBundle, LawRegistration, NormalOnly, check_friction,
+};
 use scree_core::{ConfigError, ConfigResult, Real};
 use serde::{Deserialize, Serialize};
 
@@ -157,8 +159,8 @@ impl ContactLaw for ZhouHertzMindlin {
             })
         } else {
             Box::new(LawBundle {
-                pair: pair.normal,
-                wall: wall.normal,
+                pair: NormalOnly(pair.normal),
+                wall: NormalOnly(wall.normal),
                 rolling_friction: self.rolling_friction,
             })
         })
