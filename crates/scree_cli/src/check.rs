@@ -35,7 +35,9 @@ pub struct CheckReport {
     pub dt_over_hertz: Real,
     /// Steps of a full run (null for scenes without a set duration).
     pub steps: Option<u64>,
-    /// Wall time of a full run estimated from a short calibration run on this machine, s.
+    /// Wall time of a full run estimated from a short calibration run on this machine, s. The
+    /// calibration runs from the initial placement, before the bed has formed its contacts, so
+    /// this is a lower bound (a settled drum costs about three times more per step).
     pub estimated_wall_time_s: Option<Real>,
     /// Warnings (accepted but unusual values).
     pub warnings: Vec<String>,
@@ -81,7 +83,7 @@ impl fmt::Display for CheckReport {
         )?;
         writeln!(
             f,
-            "estimated wall time    {}",
+            "estimated wall time    {} (lower bound)",
             opt(self.estimated_wall_time_s, "s")
         )?;
         for w in &self.warnings {
