@@ -201,7 +201,19 @@ fn error(overrides: &[&str]) -> String {
 
 #[test]
 fn bad_drum_configs_name_key_value_range_and_unit() {
-    let cases: [(&[&str], &[&str]); 8] = [
+    let cases: [(&[&str], &[&str]); 11] = [
+        (
+            &["scene.fill_level=1e-6"],
+            &["scene.fill_level", "no particle"],
+        ),
+        (
+            &["sampling.end_margin=0.008"],
+            &["sampling.end_margin", "0.008", "value < 0.008", "(m)"],
+        ),
+        (
+            &["particles.diameter=1e-5"],
+            &["particles.diameter", "fill sites"],
+        ),
         (
             &["scene.diameter=-0.1"],
             &["scene.diameter", "-0.1", "value > 0", "(m)"],
@@ -257,6 +269,14 @@ fn bad_drum_configs_name_key_value_range_and_unit() {
             assert!(e.contains(n), "{overrides:?}: `{e}` lacks `{n}`");
         }
     }
+    let by_rpm = config_file("drum/small.toml").replace("froude = 0.0894", "rpm = 200.0");
+    let e = scree_config::SceneConfig::from_toml(&by_rpm, &[])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("scene.rpm") && e.contains("200") && e.contains("centrifuges"),
+        "{e}"
+    );
     let mut neither = config_file("drum/small.toml").replace("froude = 0.0894\n", "");
     let e = scree_config::SceneConfig::from_toml(&neither, &[])
         .unwrap_err()

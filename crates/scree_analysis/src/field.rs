@@ -156,6 +156,25 @@ impl FieldGrid {
     /// (cell area × (z_hi − z_lo)). The snapshot counter grows by one even when no particle falls
     /// in the slab. Panics unless z_hi > z_lo.
     pub fn accumulate(&mut self, particles: &Particles, z_range: (Real, Real)) {
+        self.add_snapshot(particles, z_range, |z| z);
+    }
+
+    /// As [`FieldGrid::accumulate`] for an axis periodic over `z_range` (m): each centre's z is
+    /// first wrapped into the period, so particles that drifted past a periodic boundary since
+    /// the last neighbour-list rebuild still count. Panics unless z_hi > z_lo.
+    pub fn accumulate_periodic(&mut self, particles: &Particles, z_range: (Real, Real)) {
+        let (z_lo, z_hi) = z_range;
+        self.add_snapshot(particles, z_range, |z| {
+            z_lo + (z - z_lo).rem_euclid(z_hi - z_lo)
+        });
+    }
+
+    fn add_snapshot(
+        &mut self,
+        particles: &Particles,
+        z_range: (Real, Real),
+        wrap: impl Fn(Real) -> Real,
+    ) {
         let (z_lo, z_hi) = z_range;
         assert!(
             z_hi > z_lo,
@@ -163,7 +182,8 @@ impl FieldGrid {
         );
         let cell_volume = self.cell * self.cell * (z_hi - z_lo);
         for (p, v) in particles.position.iter().zip(&particles.velocity) {
-            if !(p.z >= z_lo && p.z < z_hi) {
+            let z = wrap(p.z);
+            if !(z >= z_lo && z < z_hi) {
                 continue;
             }
             let Some((ix, iy)) = self.cell_of(p.x, p.y) else {
@@ -179,12 +199,6 @@ impl FieldGrid {
             self.sum_flux[k] += phi * vel;
         }
         self.snapshots += 1;
-    }
-
-    /// Forgets all snapshots.
-    pub fn reset(&mut self) {
-        let fresh = Self::new(self.radius, self.cell);
-        *self = fresh;
     }
 
     /// Averaged cell (`ix`, `iy`); all averages are 0 before the first snapshot. Panics when the

@@ -29,18 +29,13 @@ pub use settings::{
 /// The broadphase system: rebuilds the [`NeighborList`] when the skin check asks for it (see
 /// [`NeighborList::needs_rebuild`] and [`NeighborList::rebuild`]), else clears
 /// [`NeighborList::rebuilt`] and [`NeighborList::last_order`]. On a rebuild it may wrap and
-/// re-sort [`Particles`]; it takes them mutably only then.
+/// re-sort [`Particles`].
 pub fn update_neighbor_list(
     mut particles: ResMut<Particles>,
     mut list: ResMut<NeighborList>,
     settings: Res<BroadphaseConfig>,
 ) {
-    if list.needs_rebuild(&particles) {
-        list.rebuild(&mut particles, &settings);
-    } else if list.rebuilt || list.last_order.is_some() {
-        list.rebuilt = false;
-        list.last_order = None;
-    }
+    list.update(&mut particles, &settings);
 }
 
 /// Inserts `config` and an empty [`NeighborList`] into `world` and adds

@@ -119,7 +119,7 @@ pub struct SamplingConfig {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cell_size: Option<Real>,
     /// Distance next to each end plate left out of the axial average, m; one mean particle
-    /// diameter when absent (0 with periodic ends).
+    /// diameter when absent. Periodic ends average over the whole period.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub end_margin: Option<Real>,
 }

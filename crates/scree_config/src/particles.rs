@@ -163,6 +163,13 @@ impl ParticlesConfig {
             .unwrap_or(0.0)
     }
 
+    /// Smallest diameter, m.
+    pub fn min_diameter(&self) -> Real {
+        self.diameter
+            .or(self.size.map(|s| s.bounds().0))
+            .unwrap_or(0.0)
+    }
+
     /// Largest diameter, m.
     pub fn max_diameter(&self) -> Real {
         self.diameter

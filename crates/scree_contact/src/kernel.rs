@@ -9,7 +9,8 @@ pub struct ContactPoint {
     /// Normal overlap δn, m (> 0 while touching).
     pub overlap: Real,
     /// Velocity of i's contact point relative to j's, m/s:
-    /// (v_i − v_j) − (R_i ω_i + R_j ω_j) × n, with the wall's material velocity for a wall.
+    /// (v_i − v_j) − (a_i ω_i + a_j ω_j) × n with the lever arms a = R − δn/2 to the middle of the
+    /// overlap; against a wall, the wall's material velocity there replaces v_j + a_j ω_j × n.
     pub velocity: Vec3,
     /// Effective radius R̄ = R_i R_j / (R_i + R_j), m (R_i for a wall).
     pub effective_radius: Real,

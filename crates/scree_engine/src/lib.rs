@@ -123,15 +123,6 @@ impl Simulation {
         })
     }
 
-    /// Adds a system to the sample set, which runs every [`Simulation::set_sample_interval`]
-    /// steps.
-    pub fn add_sampler<S, M>(&mut self, system: S)
-    where
-        S: IntoScheduleConfigs<bevy_ecs::system::ScheduleSystem, M>,
-    {
-        self.schedule.add(StepSystems::Sample, system);
-    }
-
     /// Runs the sample set after every `steps`-th step (0: never).
     pub fn set_sample_interval(&mut self, steps: u64) {
         self.sample_every = steps;
@@ -232,7 +223,7 @@ pub fn rayleigh_time(config: &SceneConfig, min_radius: Real) -> Option<Real> {
 }
 
 impl Simulation {
-    /// Checks that the state is physical: finite positions and velocities, and speeds below
+    /// Checks that the state is physical: finite positions, velocities and spins, and speeds below
     /// `max_speed` (m/s). On failure, names the particle and suggests what to change.
     pub fn check_health(&self, max_speed: Real) -> Result<(), RunError> {
         let p = self.particles();
@@ -241,15 +232,17 @@ impl Simulation {
             .position
             .iter()
             .zip(&p.velocity)
+            .zip(&p.angular_velocity)
             .enumerate()
-            .find(|(_, (x, v))| {
+            .find(|(_, ((x, v), w))| {
                 !x.truncate().is_finite()
                     || !v.truncate().is_finite()
+                    || !w.truncate().is_finite()
                     || v.truncate().length() > max_speed
             });
         match bad {
             None => Ok(()),
-            Some((slot, (x, v))) => Err(RunError::Diverged {
+            Some((slot, ((x, v), _))) => Err(RunError::Diverged {
                 step: clock.step,
                 time: clock.time,
                 diagnosis: format!(

@@ -37,34 +37,56 @@ pub fn write_particles(path: &Path, key: &str, particles: &Particles) -> io::Res
     std::fs::rename(tmp, path)
 }
 
-/// Reads the particles of `path` if it exists and was written with `key`; `Ok(None)` otherwise.
+/// Reads the particles of `path` if it exists, is a particle state file and was written with
+/// `key`; `Ok(None)` otherwise, also for a foreign, truncated or corrupt file (it is then made
+/// anew).
 pub fn read_particles(path: &Path, key: &str) -> io::Result<Option<Particles>> {
     let Ok(file) = std::fs::File::open(path) else {
         return Ok(None);
     };
     let mut f = io::BufReader::new(file);
+    match read_checked(&mut f, key) {
+        Ok(p) => Ok(p),
+        Err(e) if e.kind() == io::ErrorKind::UnexpectedEof => Ok(None),
+        Err(e) => Err(e),
+    }
+}
+
+fn read_checked(f: &mut impl Read, key: &str) -> io::Result<Option<Particles>> {
     let mut magic = [0u8; 16];
     f.read_exact(&mut magic)?;
     let mut word = [0u8; 8];
     f.read_exact(&mut word)?;
-    let mut stored = vec![0u8; u64::from_le_bytes(word) as usize];
+    if &magic != MAGIC || u64::from_le_bytes(word) != key.len() as u64 {
+        return Ok(None);
+    }
+    let mut stored = vec![0u8; key.len()];
     f.read_exact(&mut stored)?;
-    if &magic != MAGIC || stored != key.as_bytes() {
+    if stored != key.as_bytes() {
         return Ok(None);
     }
     f.read_exact(&mut word)?;
-    let n = u64::from_le_bytes(word) as usize;
-    let mut p = Particles {
-        id: vec![0; n],
-        position: vec![Vec4::ZERO; n],
-        velocity: vec![Vec4::ZERO; n],
-        angular_velocity: vec![Vec4::ZERO; n],
-    };
-    f.read_exact(bytemuck::cast_slice_mut(&mut p.id))?;
-    for a in [&mut p.position, &mut p.velocity, &mut p.angular_velocity] {
-        f.read_exact(bytemuck::cast_slice_mut(a))?;
+    let n = usize::try_from(u64::from_le_bytes(word)).map_err(io::Error::other)?;
+    Ok(Some(Particles {
+        id: read_array(f, n)?,
+        position: read_array(f, n)?,
+        velocity: read_array(f, n)?,
+        angular_velocity: read_array(f, n)?,
+    }))
+}
+
+/// Reads `n` values of `T`, growing the buffer as the bytes arrive (a corrupt count then fails
+/// with an end of file instead of a huge allocation).
+fn read_array<T: bytemuck::Pod>(f: &mut impl Read, n: usize) -> io::Result<Vec<T>> {
+    let bytes = n
+        .checked_mul(std::mem::size_of::<T>())
+        .ok_or_else(|| io::Error::other("particle count overflows"))?;
+    let mut raw = Vec::new();
+    f.take(bytes as u64).read_to_end(&mut raw)?;
+    if raw.len() != bytes {
+        return Err(io::ErrorKind::UnexpectedEof.into());
     }
-    Ok(Some(p))
+    Ok(bytemuck::pod_collect_to_vec(&raw))
 }
 
 #[cfg(test)]
@@ -90,6 +112,12 @@ mod tests {
         assert_eq!(read_particles(&path, "key").unwrap(), Some(p));
         assert_eq!(read_particles(&path, "other").unwrap(), None);
         assert_eq!(read_particles(&dir.join("missing"), "key").unwrap(), None);
+        // A truncated file and a foreign one are not states.
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() - 7]).unwrap();
+        assert_eq!(read_particles(&path, "key").unwrap(), None);
+        std::fs::write(&path, b"not a state file at all, but long enough").unwrap();
+        assert_eq!(read_particles(&path, "key").unwrap(), None);
         std::fs::remove_dir_all(dir).unwrap();
     }
 }

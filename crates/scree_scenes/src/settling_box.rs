@@ -71,7 +71,10 @@ impl Scene for SettlingBox {
         }
         self.periodic_axes()?;
         let sites = self.sites(1.1 * config.particles.max_diameter());
-        let capacity = sites.iter().product::<usize>();
+        let capacity = sites
+            .iter()
+            .try_fold(1usize, |a, &b| a.checked_mul(b))
+            .unwrap_or(usize::MAX);
         if self.particles == 0 || self.particles > capacity {
             return Err(ConfigError::OutOfRange {
                 key: "scene.particles".into(),

@@ -27,6 +27,12 @@ pub mod timestep;
 
 pub use scree_core::Real;
 
+/// Relative difference |a − b| / |b| (dimensionless), used by the tests of this crate.
+#[cfg(test)]
+pub(crate) fn rel(a: Real, b: Real) -> Real {
+    ((a - b) / b).abs()
+}
+
 /// The base material of the reference (§1.2, Qi et al. 2015 Table 1), shared by this crate's
 /// tests: Y (Pa), σ, ρ (kg/m³) and the radius R (m) of the 3 mm spheres.
 #[cfg(test)]
@@ -40,10 +46,4 @@ pub(crate) mod base {
     pub const RHO: Real = 2500.0;
     /// Radius, m.
     pub const R: Real = 1.5e-3;
-}
-
-/// Relative difference |a − b| / |b| (dimensionless), used by the tests of this crate.
-#[cfg(test)]
-pub(crate) fn rel(a: Real, b: Real) -> Real {
-    ((a - b) / b).abs()
 }

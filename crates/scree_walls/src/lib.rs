@@ -5,7 +5,7 @@
 //! The contact stage asks a wall for the contact with a sphere ([`Wall::contact`]) and for the
 //! wall's velocity at the contact point ([`Wall::velocity_at`]), which enters the slip velocity
 //! and the tangential history. When some wall's motion changes its geometry (a translating plane,
-//! a plane tilting about an axis), the scene installs [`advance_walls`] in
+//! a plane tilting about an axis), the engine installs [`advance_walls`] in
 //! [`StepSystems::Wall`](scree_core::StepSystems); a drum spinning about its own axis, whose shell
 //! and end plates map onto themselves, needs none.
 
@@ -13,7 +13,7 @@ use bevy_ecs::prelude::*;
 use scree_core::{ConfigError, ConfigResult, Real, SimClock, Vec3};
 use serde::{Deserialize, Serialize};
 
-/// Geometry of a wall, in its position at t = 0.
+/// Geometry of a wall.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
 pub enum WallShape {
@@ -56,7 +56,7 @@ pub struct WallMotion {
 pub struct Wall {
     /// Name used in messages and outputs.
     pub name: String,
-    /// Geometry at t = 0.
+    /// Geometry: as configured at t = 0, then where [`advance_walls`] has moved it.
     #[serde(flatten)]
     pub shape: WallShape,
     /// Motion; none by default.

@@ -14,9 +14,9 @@
 //! gross sliding (|F_s| = μ|F_n| there), and forgotten when the contact opens.
 //!
 //! **Normal-force clamp.** Eq. (3) read literally turns attractive at the end of a collision, when
-//! the damping term outweighs the elastic one. By default scree clamps F_n ≥ 0 (the contact then
-//! ends when the force first vanishes, the convention of the Schwager–Pöschel restitution
-//! theory); `clamp_normal_force = false` follows eq. (3) literally. At the paper's η_n = 1e-6 s
+//! the damping term outweighs the elastic one. By default scree clamps F_n ≥ 0: the force stays
+//! zero from the instant it first vanishes until the spheres separate (the convention of the
+//! Schwager–Pöschel restitution theory; the tangential history is kept until separation); `clamp_normal_force = false` follows eq. (3) literally. At the paper's η_n = 1e-6 s
 //! the two differ in restitution by about 1e-5.
 //!
 //! **Walls** are bodies of infinite radius and mass (R̄ = R_i, m* = m_i) of the particles'

@@ -1,7 +1,8 @@
-//! Filling a drum without overlaps, in O(N log N) time and O(N) memory.
+//! Filling a drum without overlaps, in O(S log S) time and O(S) memory for the S lattice sites of
+//! the drum (at most [`MAX_SITES`]; about twice N at the usual fills).
 //!
-//! Candidate sites lie on a cubic lattice of spacing 1.06·d_max inside the drum, at least
-//! 1.03·r_max from every wall. The lowest N sites are taken (ties between sites of equal height
+//! Candidate sites lie on a cubic lattice of spacing 1.06·d_max inside the drum, far enough from
+//! every wall that no jittered sphere touches it. The lowest N sites are taken (ties between sites of equal height
 //! broken by a seeded shuffle), each is jittered by up to ±0.015·d_max per axis — which keeps
 //! every pair at least 1.008·d_max apart — and gets a diameter drawn from `[particles]`. The
 //! spheres start at rest and settle under gravity in the run's settling phase.
@@ -18,6 +19,15 @@ use super::{AxialEnds, DrumScene};
 pub const SPACING: Real = 1.06;
 /// Largest jitter per axis in units of the largest diameter.
 pub const JITTER: Real = 0.015;
+/// Most lattice sites a fill may enumerate (a drum of 10⁷ particle volumes and more is refused).
+pub const MAX_SITES: Real = 2.0e7;
+
+/// Lattice sites of `drum` for largest diameter `d_max` (m), counted before they are made.
+pub fn site_count(drum: &DrumScene, d_max: Real) -> Real {
+    let s = SPACING * d_max;
+    let cross = scree_core::PI * (drum.radius() / s).powi(2);
+    cross * (drum.length / s + 1.0)
+}
 
 /// Places the drum's particles.
 pub fn fill(drum: &DrumScene, config: &SceneConfig) -> ConfigResult<Particles> {
@@ -25,7 +35,8 @@ pub fn fill(drum: &DrumScene, config: &SceneConfig) -> ConfigResult<Particles> {
     let d_max = config.particles.max_diameter();
     let s = SPACING * d_max;
     let clearance = 1.03 * 0.5 * d_max;
-    let reach = drum.radius() - clearance;
+    // The jitter moves a centre by up to √2·JITTER·d_max radially.
+    let reach = drum.radius() - clearance - std::f64::consts::SQRT_2 * JITTER * d_max;
     let half = 0.5 * drum.length;
     let z_sites: Vec<Real> = match drum.axial {
         AxialEnds::Walls => {

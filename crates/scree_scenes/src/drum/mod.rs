@@ -179,9 +179,6 @@ impl Scene for DrumScene {
             "scene.froude",
             self.froude.is_some(),
         )?;
-        if let Some(rpm) = self.rpm {
-            ConfigError::check_positive("scene.rpm", rpm, "rev/min")?;
-        }
         if let Some(fr) = self.froude {
             ConfigError::check_range(
                 "scene.froude",
@@ -235,6 +232,53 @@ impl Scene for DrumScene {
             Some((0.1 * self.diameter, false)),
             "m (at most a tenth of the drum diameter)",
         )?;
+        if let Some(rpm) = self.rpm {
+            let limit = (self.gravity / self.radius()).sqrt() * 60.0 / (2.0 * PI);
+            ConfigError::check_range(
+                "scene.rpm",
+                rpm,
+                Some((0.0, true)),
+                Some((limit, true)),
+                "rev/min (Fr = ω²R/g < 1: faster centrifuges)",
+            )?;
+        }
+        let sites = fill::site_count(self, d_max);
+        if sites > fill::MAX_SITES {
+            return Err(ConfigError::Invalid {
+                key: key.into(),
+                message: format!(
+                    "{d_max} m spheres in this drum need {sites:.3e} fill sites, more than the {:.0e} scree fills (use larger particles or a smaller drum)",
+                    fill::MAX_SITES
+                ),
+            });
+        }
+        let n = self.particle_count(config);
+        if n == 0 {
+            return Err(ConfigError::Invalid {
+                key: "scene.fill_level".into(),
+                message: format!(
+                    "{} gives no particle at all; raise it or give `scene.particles`",
+                    self.fill_level.unwrap_or(0.0)
+                ),
+            });
+        }
+        if self.axial == AxialEnds::Walls {
+            let margin = config
+                .sampling
+                .end_margin
+                .unwrap_or_else(|| config.particles.mean_diameter());
+            if 2.0 * margin >= self.length {
+                return Err(ConfigError::OutOfRange {
+                    key: "sampling.end_margin".into(),
+                    value: margin,
+                    allowed: format!(
+                        "0 ≤ value < {} (half of scene.length; default one mean diameter)",
+                        0.5 * self.length
+                    ),
+                    unit: "m".into(),
+                });
+            }
+        }
         let mut warnings = Vec::new();
         if self.froude_number() > 0.3 {
             warnings.push(format!(

@@ -5,8 +5,8 @@
 //! `run.revolutions` before the fields are averaged over `run.sample_revolutions`. From the start
 //! of full speed a sample system ([`sample_drum`], in the sample set) records the kinetic energy
 //! and the instantaneous surface angle `run.snapshots_per_revolution` times per revolution; during
-//! the sampling window it also accumulates the time-averaged field. The state is checked after
-//! every snapshot interval; a run that blows up stops with a diagnosis.
+//! the sampling window it also accumulates the time-averaged field. The state is checked 200 times
+//! per phase; a run that blows up stops with a diagnosis, and writes it with the last state.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -46,8 +46,8 @@ pub struct FlowSample {
 pub struct DrumSampler {
     /// Time-averaged cross-section field (filled during the sampling window only).
     pub field: FieldGrid,
-    /// Axial slab that is averaged, m.
-    pub z_range: (Real, Real),
+    /// Axial slab that is averaged.
+    pub slab: AxialSlab,
     /// Whether snapshots go into `field`.
     pub averaging: bool,
     /// Kinetic energy and surface angle per snapshot, from full speed on.
@@ -55,22 +55,51 @@ pub struct DrumSampler {
 }
 
 impl DrumSampler {
-    /// An empty sampler for `drum`: grid cell `sampling.cell_size` (default one mean diameter),
+    /// An empty sampler for `drum`: grid cell `sampling.cell_size` (default one mean diameter);
     /// axial slab leaving out `sampling.end_margin` next to each end plate (default one mean
-    /// diameter; 0 with periodic ends).
+    /// diameter), or the whole period with periodic ends.
     pub fn new(drum: &DrumScene, config: &SceneConfig) -> Self {
         let d = config.particles.mean_diameter();
         let cell = config.sampling.cell_size.unwrap_or(d);
-        let margin = match drum.axial {
-            AxialEnds::Walls => config.sampling.end_margin.unwrap_or(d),
-            AxialEnds::Periodic => config.sampling.end_margin.unwrap_or(0.0),
-        };
         let h = 0.5 * drum.length;
+        let slab = match drum.axial {
+            AxialEnds::Walls => {
+                let margin = config.sampling.end_margin.unwrap_or(d);
+                AxialSlab {
+                    z_range: (-h + margin, h - margin),
+                    periodic: false,
+                }
+            }
+            AxialEnds::Periodic => AxialSlab {
+                z_range: (-h, h),
+                periodic: true,
+            },
+        };
         Self {
             field: FieldGrid::new(drum.radius(), cell),
-            z_range: (-h + margin, h - margin),
+            slab,
             averaging: false,
             series: Vec::new(),
+        }
+    }
+}
+
+/// The part of the drum's length whose particles are sampled.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AxialSlab {
+    /// z range, m (the whole period when `periodic`).
+    pub z_range: (Real, Real),
+    /// True when the axis is periodic over `z_range`: z is wrapped into it before binning.
+    pub periodic: bool,
+}
+
+impl AxialSlab {
+    /// Adds one snapshot of `particles` to `grid`.
+    pub fn add(self, grid: &mut FieldGrid, particles: &Particles) {
+        if self.periodic {
+            grid.accumulate_periodic(particles, self.z_range);
+        } else {
+            grid.accumulate(particles, self.z_range);
         }
     }
 }
@@ -82,7 +111,8 @@ pub fn sample_drum(
     mut sampler: ResMut<DrumSampler>,
 ) {
     let mut snapshot = FieldGrid::new(sampler.field.radius(), sampler.field.cell_size());
-    snapshot.accumulate(&particles, sampler.z_range);
+    let slab = sampler.slab;
+    slab.add(&mut snapshot, &particles);
     let angle_deg = fit_surface(&snapshot, scree_analysis::DEFAULT_CHORD_FRACTION)
         .ok()
         .map(|f| f.dynamic_angle_of_repose_deg);
@@ -92,8 +122,7 @@ pub fn sample_drum(
         angle_deg,
     });
     if sampler.averaging {
-        let z_range = sampler.z_range;
-        sampler.field.accumulate(&particles, z_range);
+        slab.add(&mut sampler.field, &particles);
     }
 }
 
@@ -148,7 +177,8 @@ fn trend(points: &[(Real, Real)]) -> Real {
 impl SteadyState {
     /// Compares the window [window_start, end] with the revolution before it.
     pub fn assess(series: &[FlowSample], window_start: Real, period: Real) -> Self {
-        let window: Vec<_> = series.iter().filter(|s| s.time >= window_start).collect();
+        // The sample taken on the last step before the window belongs to the revolution before.
+        let window: Vec<_> = series.iter().filter(|s| s.time > window_start).collect();
         let before: Vec<_> = series
             .iter()
             .filter(|s| s.time < window_start && s.time >= window_start - period)
@@ -312,8 +342,10 @@ impl<'a> DrumRun<'a> {
 
     /// Sets the drum's angular velocity about +z (rad/s) on the shell and the end plates.
     pub fn set_rotation(&mut self, omega_z: Real) {
+        let drum_walls = self.drum.walls().len();
         let mut walls = self.sim.world.resource_mut::<scree_walls::Walls>();
-        for w in walls.walls.iter_mut() {
+        // The drum's own walls come first; walls added under `[[walls]]` keep their motion.
+        for w in walls.walls.iter_mut().take(drum_walls) {
             w.motion.angular_velocity = Vec3::new(0.0, 0.0, omega_z);
             w.motion.center = Vec3::ZERO;
         }
@@ -400,7 +432,7 @@ impl<'a> DrumRun<'a> {
         let sampler = self.sim.world.resource::<DrumSampler>();
         let mut grid = FieldGrid::new(sampler.field.radius(), sampler.field.cell_size());
         let p = self.sim.particles();
-        grid.accumulate(p, sampler.z_range);
+        sampler.slab.add(&mut grid, p);
         let phi = grid.median_filled_solid_fraction().unwrap_or(Real::NAN);
         let solid: Real = p
             .position
@@ -448,7 +480,8 @@ impl<'a> DrumRun<'a> {
 pub fn rotating_state(config: &SceneConfig, path: &Path) -> Result<Simulation, RunError> {
     let drum = drum_of(config)?;
     let key = config.to_toml();
-    let cached = scree_engine::state::read_particles(path, &key).map_err(io_error(path))?;
+    let cached = scree_engine::state::read_particles(path, &key)
+        .map_err(|e| RunError::Output(format!("cannot read {}: {e}", path.display())))?;
     let mut run = DrumRun::new(config, false)?;
     match cached {
         Some(particles) => {
