@@ -297,11 +297,9 @@ impl<'a> DrumRun<'a> {
             ProgressBar::hidden()
         };
         bar.set_style(
-            ProgressStyle::with_template(
-                "{msg:28} [{bar:30}] {percent:>3}% {per_sec:>12} ETA {eta}",
-            )
-            .expect("valid template")
-            .progress_chars("=> "),
+            ProgressStyle::with_template("{msg:48} [{bar:30}] {percent:>3}% ETA {eta}")
+                .expect("valid template")
+                .progress_chars("=> "),
         );
         Ok(Self {
             sim,
@@ -371,11 +369,15 @@ impl<'a> DrumRun<'a> {
                 self.sim.step();
                 self.write_snapshot_if_due()?;
             }
-            self.wall_time += start.elapsed().as_secs_f64();
+            let seconds = start.elapsed().as_secs_f64();
+            self.wall_time += seconds;
             done += n;
             self.bar.inc(n);
-            self.bar
-                .set_message(format!("{phase} t={:.3} s", self.sim.clock().time));
+            self.bar.set_message(format!(
+                "{phase}  t = {:.3} s  {:.0} steps/s",
+                self.sim.clock().time,
+                n as Real / seconds.max(1e-9)
+            ));
             self.sim.check_health(max_speed)?;
             self.check_contained()?;
         }
