@@ -19,7 +19,7 @@ use scree_config::{SceneConfig, SceneSetup};
 use scree_contact::{ContactLaw, ContactPoint, registered_laws};
 use scree_core::{ParticleInit, Particles, Real, Vec3};
 use scree_engine::Simulation;
-use scree_tests::{ImpactSpec, State, Target, by_id, loads_of};
+use scree_tests::{ImpactSpec, Target, by_id, geometry, loads_of};
 use serde::Serialize;
 
 /// Sphere radius (m) and density (kg/m³) of the conformance scenes.
@@ -214,18 +214,6 @@ fn with_floor(p: ParticleInit) -> SceneSetup {
         }],
         gravity: Vec3::ZERO,
         periodic: Default::default(),
-    }
-}
-
-/// Normal (towards sphere 0) and overlap of the contact of a one- or two-particle scene
-/// (one particle: the plane y = 0).
-fn geometry(s: &[State]) -> (Vec3, Real) {
-    if s.len() == 1 {
-        (Vec3::Y, s[0].radius - s[0].position.y)
-    } else {
-        let d = s[0].position - s[1].position;
-        let dist = d.length();
-        (d / dist, s[0].radius + s[1].radius - dist)
     }
 }
 

@@ -30,7 +30,9 @@ use scree_testkit::mindlin::{
     full_slip_displacement, initial_tangential_stiffness, monotonic_tangential_force,
     slip_displacement_max,
 };
-use scree_tests::{BASE, BASE_RADIUS, ImpactSpec, Target, bisect, by_id, rel, zhou_contact};
+use scree_tests::{
+    BASE, BASE_RADIUS, ImpactSpec, Target, bisect, by_id, geometry, rel, zhou_contact,
+};
 use scree_walls::{Wall, WallMotion, WallShape};
 
 /// The law of `contact` (a `[contact]` table), parsed as a trait object.
@@ -298,19 +300,6 @@ fn setup(spheres: &[ParticleInit], walls: Vec<Wall>) -> SceneSetup {
     }
 }
 
-/// Normal (from the target to sphere 0) and overlap of the two-body contact, with a wall at
-/// y = 0 when there is one particle.
-fn geometry(p: &Particles) -> (Vec3, Real) {
-    let s = by_id(p);
-    if s.len() == 1 {
-        (Vec3::Y, s[0].radius - s[0].position.y)
-    } else {
-        let d = s[0].position - s[1].position;
-        let dist = d.length();
-        (d / dist, s[0].radius + s[1].radius - dist)
-    }
-}
-
 /// |F_t| and |F_n| on sphere 0 in the last step, with the normal `n` of that step.
 fn split(sim: &Simulation, n: Vec3) -> (Real, Real) {
     let (f, _, _) = scree_tests::loads_of(sim, 0);
@@ -358,7 +347,7 @@ fn engine_forgets_the_history_when_a_contact_opens() {
         let mut sliding = 0.0 as Real;
         let mut separated = false;
         for _ in 0..20_000 {
-            let (n, overlap) = geometry(sim.particles());
+            let (n, overlap) = geometry(&by_id(sim.particles()));
             sim.step();
             if overlap <= 0.0 {
                 separated = true;
@@ -373,7 +362,7 @@ fn engine_forgets_the_history_when_a_contact_opens() {
             "{name}: history built up, |Ft|/|Fn| = {sliding}"
         );
         // Phase 2: send the bodies back along the normal without spin or tangential motion.
-        let (n, overlap) = geometry(sim.particles());
+        let (n, overlap) = geometry(&by_id(sim.particles()));
         assert!(
             overlap < 0.0 && overlap > -1e-7,
             "{name}: just apart ({overlap})"
@@ -393,7 +382,7 @@ fn engine_forgets_the_history_when_a_contact_opens() {
         }
         let mut touched = 0;
         for _ in 0..100 {
-            let (n, overlap) = geometry(sim.particles());
+            let (n, overlap) = geometry(&by_id(sim.particles()));
             sim.step();
             if overlap > 0.0 {
                 touched += 1;
@@ -422,7 +411,7 @@ fn rigid_rotation(spin_factor: Real, steps: usize) -> Real {
     let mut sim = Simulation::from_setup(&base_config(), setup(&spheres, vec![])).unwrap();
     let mut worst = 0.0 as Real;
     for _ in 0..steps {
-        let (n, overlap) = geometry(sim.particles());
+        let (n, overlap) = geometry(&by_id(sim.particles()));
         sim.step();
         assert!(overlap > 0.9 * d0, "still touching: {overlap}");
         let (ft, fnorm) = split(&sim, n);

@@ -232,3 +232,15 @@ pub fn bisect(mut lo: Real, mut hi: Real, mut f: impl FnMut(Real) -> Real) -> Re
     }
     0.5 * (lo + hi)
 }
+
+/// Normal (from the target towards sphere 0) and overlap (m) of the contact of a one- or
+/// two-sphere scene; with one sphere the target is the plane y = 0.
+pub fn geometry(s: &[State]) -> (Vec3, Real) {
+    if s.len() == 1 {
+        (Vec3::Y, s[0].radius - s[0].position.y)
+    } else {
+        let d = s[0].position - s[1].position;
+        let dist = d.length();
+        (d / dist, s[0].radius + s[1].radius - dist)
+    }
+}
