@@ -7,15 +7,19 @@
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
 use scree_broadphase::NeighborList;
-use scree_core::{Loads, Particles, Real, SimClock, Vec3, Vec4};
+use scree_core::{Loads, Particles, Real, SimClock, Vec3, Vec4, items_per_task};
 use scree_walls::Walls;
 
 use crate::kernel::{ContactPoint, PairKernel};
 
-/// Pairs per rayon task: large enough that scheduling costs nothing next to the contact work.
-const PAIRS_PER_TASK: usize = 8192;
-/// Particles per rayon task in the gather and wall loops.
-const PARTICLES_PER_TASK: usize = 4096;
+/// Pair loops run as one task below this many pairs, else in tasks of [`PAIRS_PER_TASK`].
+const PARALLEL_PAIRS: usize = 16384;
+/// Pairs per rayon task of a parallel pair loop.
+const PAIRS_PER_TASK: usize = 2048;
+/// Particle loops (gather, walls) run as one task below this many particles.
+const PARALLEL_PARTICLES: usize = 4096;
+/// Particles per rayon task of a parallel gather or wall loop.
+const PARTICLES_PER_TASK: usize = 1024;
 
 /// The kernels of the installed law.
 #[derive(Resource, Debug, Clone, Copy)]
@@ -126,7 +130,7 @@ pub fn compute_pair_forces<K: PairKernel>(
             .par_iter_mut()
             .zip(torque_arm.par_iter_mut())
             .zip(history.history.par_iter_mut())
-            .with_min_len(PAIRS_PER_TASK)
+            .with_min_len(items_per_task(n, PARALLEL_PAIRS, PAIRS_PER_TASK))
             .enumerate()
             .for_each(|(k, ((f, t), h))| {
                 let (fk, tk) = pair_force(&kernel, p, l, k, h, dt);
@@ -137,7 +141,7 @@ pub fn compute_pair_forces<K: PairKernel>(
         force
             .par_iter_mut()
             .zip(history.history.par_iter_mut())
-            .with_min_len(PAIRS_PER_TASK)
+            .with_min_len(items_per_task(n, PARALLEL_PAIRS, PAIRS_PER_TASK))
             .enumerate()
             .for_each(|(k, (f, h))| *f = pair_force(&kernel, p, l, k, h, dt).0);
     }
@@ -216,7 +220,7 @@ pub fn gather_pair_loads<K: PairKernel, const ROLLING: bool>(
     force
         .par_iter_mut()
         .zip(torque.par_iter_mut())
-        .with_min_len(PARTICLES_PER_TASK)
+        .with_min_len(items_per_task(n, PARALLEL_PARTICLES, PARTICLES_PER_TASK))
         .enumerate()
         .for_each(|(s, (f, t))| {
             let own = l.row_start[s] as usize..l.row_start[s + 1] as usize;
@@ -273,7 +277,7 @@ pub fn compute_wall_forces<K: PairKernel, const ROLLING: bool>(
         .par_iter_mut()
         .zip(torque.par_iter_mut())
         .zip(history.history.par_chunks_mut(nw))
-        .with_min_len(PARTICLES_PER_TASK)
+        .with_min_len(items_per_task(n, PARALLEL_PARTICLES, PARTICLES_PER_TASK))
         .enumerate()
         .for_each(|(s, ((f, t), hist))| {
             let x = p.position[s].truncate();

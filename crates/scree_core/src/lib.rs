@@ -29,5 +29,16 @@ pub type Vec3 = glam::DVec3;
 /// 32 bytes with no padding, so arrays of it mirror to GPU storage buffers as they are.
 pub type Vec4 = glam::DVec4;
 
+/// Items per rayon task of a parallel loop over `len` items (use with `with_min_len`): the whole
+/// loop as one task below `serial_below` items, where waking a second thread costs more than it
+/// saves, else tasks of `chunk` items.
+pub fn items_per_task(len: usize, serial_below: usize, chunk: usize) -> usize {
+    if len < serial_below {
+        len.max(1)
+    } else {
+        chunk
+    }
+}
+
 /// π as a [`Real`].
 pub const PI: Real = std::f64::consts::PI;

@@ -15,10 +15,14 @@
 
 use bevy_ecs::prelude::*;
 use rayon::prelude::*;
-use scree_core::{Gravity, Loads, Particles, SimClock, StepSchedule, StepSystems, Vec3};
+use scree_core::{
+    Gravity, Loads, Particles, SimClock, StepSchedule, StepSystems, Vec3, items_per_task,
+};
 
-/// Particles per rayon task.
-const PARTICLES_PER_TASK: usize = 8192;
+/// Integration runs as one task below this many particles.
+const PARALLEL_PARTICLES: usize = 8192;
+/// Particles per rayon task of a parallel integration loop.
+const PARTICLES_PER_TASK: usize = 4096;
 
 /// Which integration systems a scene needs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -51,11 +55,12 @@ pub fn integrate_translation(
     let Particles {
         position, velocity, ..
     } = &mut *particles;
+    let n = position.len();
     position
         .par_iter_mut()
         .zip(velocity.par_iter_mut())
         .zip(loads.force.par_iter())
-        .with_min_len(PARTICLES_PER_TASK)
+        .with_min_len(items_per_task(n, PARALLEL_PARTICLES, PARTICLES_PER_TASK))
         .for_each(|((x, v), f)| {
             let inv_mass = v.w;
             let vn = v.truncate() + dt * (f.truncate() * inv_mass + g);
@@ -72,11 +77,12 @@ pub fn integrate_rotation<const ROLLING: bool>(
     clock: Res<SimClock>,
 ) {
     let dt = clock.dt;
+    let n = particles.angular_velocity.len();
     particles
         .angular_velocity
         .par_iter_mut()
         .zip(loads.torque.par_iter())
-        .with_min_len(PARTICLES_PER_TASK)
+        .with_min_len(items_per_task(n, PARALLEL_PARTICLES, PARTICLES_PER_TASK))
         .for_each(|(w, t)| {
             let inv_inertia = w.w;
             let old = w.truncate();
