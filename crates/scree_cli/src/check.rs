@@ -4,7 +4,10 @@ use std::fmt;
 use std::time::Instant;
 
 use scree_config::SceneConfig;
-use scree_core::{ConfigResult, Real};
+use std::path::Path;
+
+use scree_core::Real;
+use scree_engine::RunError;
 use scree_engine::{Simulation, collision_time, rayleigh_time, resolve_dt};
 use scree_scenes::DrumScene;
 use serde::Serialize;
@@ -35,10 +38,12 @@ pub struct CheckReport {
     pub dt_over_hertz: Real,
     /// Steps of a full run (null for scenes without a set duration).
     pub steps: Option<u64>,
-    /// Wall time of a full run estimated from a short calibration run on this machine, s. The
-    /// calibration runs from the initial placement, before the bed has formed its contacts, so
-    /// this is a lower bound (a settled drum costs about three times more per step).
+    /// Wall time of a full run estimated from a short calibration run on this machine, s.
     pub estimated_wall_time_s: Option<Real>,
+    /// What the calibration ran on: `"settled state"` (a drum state cached by `scree bench`),
+    /// or `"initial placement"`, before the bed has formed its contacts, which makes the
+    /// estimate a lower bound (a settled drum costs about three times more per step).
+    pub calibrated_on: Option<&'static str>,
     /// Warnings (accepted but unusual values).
     pub warnings: Vec<String>,
 }
@@ -83,8 +88,10 @@ impl fmt::Display for CheckReport {
         )?;
         writeln!(
             f,
-            "estimated wall time    {} (lower bound)",
-            opt(self.estimated_wall_time_s, "s")
+            "estimated wall time    {}{}",
+            opt(self.estimated_wall_time_s, "s"),
+            self.calibrated_on
+                .map_or(String::new(), |c| format!(" (calibrated on the {c})"))
         )?;
         for w in &self.warnings {
             writeln!(f, "warning: {w}")?;
@@ -94,30 +101,45 @@ impl fmt::Display for CheckReport {
 }
 
 /// Checks `config` and derives its quantities; `calibrate` runs [`CALIBRATION_STEPS`] steps
-/// to estimate the wall time.
+/// to estimate the wall time, from the settled drum state in `state_file` when `scree bench`
+/// has cached one for this config.
 pub fn check(
     config: &SceneConfig,
     warnings: Vec<String>,
     calibrate: bool,
-) -> ConfigResult<CheckReport> {
+    state_file: &Path,
+) -> Result<CheckReport, RunError> {
     let dt = resolve_dt(config)?;
     let hertz = collision_time(config);
     let drum = config.scene.as_any().downcast_ref::<DrumScene>();
-    let mut sim = Simulation::new(config)?;
+    let sim = Simulation::new(config)?;
     let particles = sim.particles().len();
     let rayleigh = rayleigh_time(config, sim.particles().min_radius());
     let steps = config
         .scene
         .planned_duration(config)
         .map(|t| (t / dt).round() as u64);
-    let estimated_wall_time_s = match (steps, calibrate) {
+    let (estimated_wall_time_s, calibrated_on) = match (steps, calibrate) {
         (Some(steps), true) => {
+            let settled = match drum {
+                Some(_) => scree_scenes::drum::run::cached_rotating_state(config, state_file)?,
+                None => None,
+            };
+            let basis = if settled.is_some() {
+                "settled state"
+            } else {
+                "initial placement"
+            };
+            let mut sim = settled.unwrap_or(sim);
             sim.step();
             let start = Instant::now();
             sim.run(CALIBRATION_STEPS);
-            Some(start.elapsed().as_secs_f64() / CALIBRATION_STEPS as Real * steps as Real)
+            (
+                Some(start.elapsed().as_secs_f64() / CALIBRATION_STEPS as Real * steps as Real),
+                Some(basis),
+            )
         }
-        _ => None,
+        _ => (None, None),
     };
     Ok(CheckReport {
         particles,
@@ -131,6 +153,7 @@ pub fn check(
         dt_over_hertz: dt / hertz,
         steps,
         estimated_wall_time_s,
+        calibrated_on,
         warnings,
     })
 }

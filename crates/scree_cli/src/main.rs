@@ -54,6 +54,13 @@ impl SceneArgs {
             .file_stem()
             .map_or("scene".into(), |s| s.to_string_lossy().into_owned())
     }
+
+    /// Where `scree bench` caches the scene's settled state: `out/.bench-state/<stem>.state`.
+    fn state_file(&self) -> PathBuf {
+        PathBuf::from("out")
+            .join(".bench-state")
+            .join(format!("{}.state", self.stem()))
+    }
 }
 
 #[derive(Subcommand)]
@@ -161,7 +168,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
             no_calibration,
         } => {
             let (config, warnings) = scree_config::load(&scene.file, &scene.set)?;
-            let report = check::check(&config, warnings, !no_calibration)?;
+            let report = check::check(&config, warnings, !no_calibration, &scene.state_file())?;
             print_report(&report, json, |r| r.to_string());
         }
         Command::Impact { scene, json } => {
@@ -170,10 +177,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
         }
         Command::Bench { scene, steps, json } => {
             let config = scene.load()?;
-            let state_file = PathBuf::from("out")
-                .join(".bench-state")
-                .join(format!("{}.state", scene.stem()));
-            let report = bench::run(&config, steps, &state_file)?;
+            let report = bench::run(&config, steps, &scene.state_file())?;
             print_report(&report, json, |r| r.to_string());
         }
         Command::Laws => {

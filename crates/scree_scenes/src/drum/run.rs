@@ -476,26 +476,35 @@ impl<'a> DrumRun<'a> {
     }
 }
 
-/// A drum settled and turning at full speed: read from the state file `path` when it was made
-/// from the same resolved config, else filled, settled and spun up now and stored there.
-/// Contact history is not stored: a cached state starts with fresh contacts.
-pub fn rotating_state(config: &SceneConfig, path: &Path) -> Result<Simulation, RunError> {
+/// A drum settled and turning at full speed, read from the state file `path` if it was made
+/// from the same resolved config; `None` when there is no such state.
+pub fn cached_rotating_state(
+    config: &SceneConfig,
+    path: &Path,
+) -> Result<Option<Simulation>, RunError> {
     let drum = drum_of(config)?;
-    let key = config.to_toml();
-    let cached = scree_engine::state::read_particles(path, &key)
+    let cached = scree_engine::state::read_particles(path, &config.to_toml())
         .map_err(|e| RunError::Output(format!("cannot read {}: {e}", path.display())))?;
+    let Some(particles) = cached else {
+        return Ok(None);
+    };
     let mut run = DrumRun::new(config, false)?;
-    match cached {
-        Some(particles) => {
-            *run.sim.particles_mut() = particles;
-            run.set_rotation(-drum.omega());
-        }
-        None => {
-            run.settle_and_spin_up()?;
-            scree_engine::state::write_particles(path, &key, run.sim.particles())
-                .map_err(io_error(path))?;
-        }
+    *run.sim.particles_mut() = particles;
+    run.set_rotation(-drum.omega());
+    Ok(Some(run.sim))
+}
+
+/// A drum settled and turning at full speed: the cached state of `path` (see
+/// [`cached_rotating_state`]), else filled, settled and spun up now and stored there. Contact
+/// history is not stored: a cached state starts with fresh contacts.
+pub fn rotating_state(config: &SceneConfig, path: &Path) -> Result<Simulation, RunError> {
+    if let Some(sim) = cached_rotating_state(config, path)? {
+        return Ok(sim);
     }
+    let mut run = DrumRun::new(config, false)?;
+    run.settle_and_spin_up()?;
+    scree_engine::state::write_particles(path, &config.to_toml(), run.sim.particles())
+        .map_err(io_error(path))?;
     Ok(run.sim)
 }
 
