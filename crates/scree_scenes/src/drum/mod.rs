@@ -95,6 +95,11 @@ impl DrumScene {
         }
     }
 
+    /// Signed angular velocity about +z, rad/s: −ω, the drum turning clockwise seen from +z.
+    pub fn omega_z(&self) -> Real {
+        -self.omega()
+    }
+
     /// Froude number ω²R/g, dimensionless.
     pub fn froude_number(&self) -> Real {
         self.omega().powi(2) * self.radius() / self.gravity

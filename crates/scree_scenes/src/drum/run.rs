@@ -420,7 +420,7 @@ impl<'a> DrumRun<'a> {
         self.bar.inc_length(settle + ramp);
         self.advance("settle", settle, |_, _| {})?;
         let settled = self.settled_bed();
-        let omega_z = -self.drum.omega();
+        let omega_z = self.drum.omega_z();
         self.advance("spin-up", ramp, |s, k| {
             s.set_rotation(omega_z * (k + 1) as Real / ramp as Real)
         })?;
@@ -468,7 +468,7 @@ impl<'a> DrumRun<'a> {
         let sampler = self.sim.world.resource::<DrumSampler>();
         analyse_full(
             &sampler.field,
-            -self.drum.omega(),
+            self.drum.omega_z(),
             self.drum.radius(),
             self.config.particles.mean_diameter(),
         )
@@ -482,7 +482,6 @@ pub fn cached_rotating_state(
     config: &SceneConfig,
     path: &Path,
 ) -> Result<Option<Simulation>, RunError> {
-    let drum = drum_of(config)?;
     let cached = scree_engine::state::read_particles(path, &config.to_toml())
         .map_err(|e| RunError::Output(format!("cannot read {}: {e}", path.display())))?;
     let Some(particles) = cached else {
@@ -490,7 +489,7 @@ pub fn cached_rotating_state(
     };
     let mut run = DrumRun::new(config, false)?;
     *run.sim.particles_mut() = particles;
-    run.set_rotation(-drum.omega());
+    run.set_rotation(run.drum.omega_z());
     Ok(Some(run.sim))
 }
 
@@ -615,7 +614,7 @@ fn write_outputs(
     drum: &DrumScene,
 ) -> Result<(), RunError> {
     std::fs::create_dir_all(dir).map_err(io_error(dir))?;
-    let omega_z = -drum.omega();
+    let omega_z = drum.omega_z();
     let path = dir.join("summary.json");
     let json =
         serde_json::to_string_pretty(summary).map_err(|e| RunError::Output(e.to_string()))?;
