@@ -7,19 +7,26 @@
 //! - [`Loads`]: per-particle force and torque accumulators written by the contact and wall sets.
 //! - [`StepSystems`], [`StepSchedule`]: the step schedule and the record of
 //!   which systems a scene installed (printed by `scree schedule`).
+//! - [`register_state`], [`capture_state`], [`restore_state`]: the registry of what a checkpoint
+//!   holds.
+//! - [`write_atomic`]: the one way outputs are written, whole or not at all.
 //! - [`ConfigError`]: the one error type of user input, naming key, value, allowed range and unit.
 
+pub mod atomic_file;
 mod clock;
 mod error;
 mod loads;
 mod particles;
 mod schedule;
+pub mod state;
 
 pub use clock::{Gravity, SimClock};
 pub use error::{ConfigError, ConfigResult};
 pub use loads::Loads;
 pub use particles::{ParticleInit, Particles, gather};
+pub use atomic_file::{write_atomic, write_atomic_with};
 pub use schedule::{ScheduleManifest, SetTimes, StepSchedule, StepSystems, short_type_name};
+pub use state::{StateError, capture_state, register_state, restore_state};
 
 /// Floating-point type of the CPU backend (f64). Units are SI wherever a value carries one.
 pub type Real = f64;

@@ -5,7 +5,7 @@ use crate::Vec4;
 /// Per-particle loads of the current step, indexed by storage slot.
 ///
 /// The contact set overwrites them, the wall set adds to them, the integrate set reads them.
-#[derive(Resource, Debug, Clone, Default, PartialEq)]
+#[derive(Resource, Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Loads {
     /// Contact force, N (xyz); w unused.
     pub force: Vec<Vec4>,

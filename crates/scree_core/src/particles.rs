@@ -31,7 +31,7 @@ pub struct ParticleInit {
 ///
 /// Slots are reordered now and then for cache locality ([`Particles::permute`]); `id` is the
 /// stable identity that survives it, and contact history is keyed by it.
-#[derive(Resource, Debug, Clone, Default, PartialEq)]
+#[derive(Resource, Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Particles {
     /// Stable particle id, unique, in `0..len()`.
     pub id: Vec<u32>,
