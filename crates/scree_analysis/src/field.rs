@@ -2,7 +2,7 @@
 
 use glam::DVec2;
 use scree_core::{PI, Particles, Real};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Time-averaged cross-section field of a drum: a square grid of `n × n` cells of edge `cell` (m)
 /// covering at least [−R, R]² in the x–y plane, centred on the drum axis (x = y = 0).
@@ -11,7 +11,7 @@ use serde::Serialize;
 /// analysed slab into the cell of its centre; the derived quantities ([`FieldGrid::cells`]) are
 /// averages over all snapshots. The grid half-width `radius` is taken as the drum radius by the
 /// free-surface detection (surface points within one cell of the wall are discarded there).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FieldGrid {
     radius: Real,
     cell: Real,

@@ -38,7 +38,7 @@ pub use metrics::{
     DEFAULT_CHORD_FRACTION, DrumAnalysis, DrumMetrics, PASSIVE_DEPTH_OVER_LAYER, analyse,
     analyse_full,
 };
-pub use output::{write_atomic, write_field_csv, write_metrics_json, write_profile_csv};
+pub use output::{write_field_csv, write_metrics_json, write_profile_csv};
 pub use passive::{PASSIVE_WALL_MARGIN_CELLS, SolidBodyCheck, solid_body_check};
 pub use plot::{FIELD_PNG_SIZE, PROFILE_PNG_SIZE, plot_field_png, plot_profile_png};
 pub use profile::{

@@ -2,38 +2,18 @@
 
 use std::fmt::Write as _;
 use std::io;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use scree_core::Real;
+use scree_core::{Real, write_atomic};
 
 use crate::{CentreLineProfile, DrumMetrics, FieldGrid};
 
-/// `path` with `suffix` appended to its file name (`field.csv` → `field.csv.tmp`).
-pub(crate) fn sibling(path: &Path, suffix: &str) -> PathBuf {
-    let mut name = path
-        .file_name()
-        .map(|n| n.to_os_string())
-        .unwrap_or_default();
-    name.push(suffix);
-    path.with_file_name(name)
-}
-
-/// Writes `bytes` to `path` atomically: to `path.tmp` first, then renamed over `path`, so a
-/// reader never sees a half-written file.
-pub fn write_atomic(path: impl AsRef<Path>, bytes: &[u8]) -> io::Result<()> {
-    let path = path.as_ref();
-    let tmp = sibling(path, ".tmp");
-    std::fs::write(&tmp, bytes)?;
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
-}
 
 /// Writes the cells of `field` that hold particles (count > 0) as CSV with the header
 /// `x,y,u,v,speed,count,solid_fraction,x_over_r,y_over_r,u_over_wr,v_over_wr`: cell centre (m),
 /// mean velocity and speed (m/s), mean particles per snapshot, solid fraction, the centre over
 /// the drum `radius` (m), and the velocity over |`omega_z`|·radius (rad/s × m; NaN when ω = 0).
-/// Written atomically (`path.tmp`, then renamed).
+/// Written atomically (see [`scree_core::write_atomic`]).
 pub fn write_field_csv(
     path: impl AsRef<Path>,
     field: &FieldGrid,

@@ -14,7 +14,6 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use scree_core::Real;
 
-use crate::output::sibling;
 use crate::{CentreLine, CentreLineProfile, FieldGrid, SurfaceFit};
 
 type PlotResult = Result<(), Box<dyn Error>>;
@@ -71,7 +70,7 @@ fn font_registered() -> bool {
     })
 }
 
-/// Draws to a temporary `.tmp.png` sibling and renames it over `path`.
+/// Draws the image of `path` atomically (see [`scree_core::write_atomic_with`]).
 fn render_atomic(path: &Path, draw: impl FnOnce(&Path) -> PlotResult) -> io::Result<()> {
     if !font_registered() {
         return Err(io::Error::other(format!(
@@ -79,17 +78,9 @@ fn render_atomic(path: &Path, draw: impl FnOnce(&Path) -> PlotResult) -> io::Res
             path.display()
         )));
     }
-    let tmp = sibling(path, ".tmp.png");
-    match draw(&tmp) {
-        Ok(()) => std::fs::rename(&tmp, path),
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(io::Error::other(format!(
-                "cannot draw {}: {e}",
-                path.display()
-            )))
-        }
-    }
+    scree_core::write_atomic_with(path, |tmp| {
+        draw(tmp).map_err(|e| io::Error::other(format!("cannot draw {}: {e}", path.display())))
+    })
 }
 
 /// Plots the field of the drum of `radius` (m): cell speed |u| as a colour map inside the drum

@@ -9,7 +9,6 @@ use vtkio::model::{
     Attribute, Attributes, ByteOrder, DataSet, PolyDataPiece, Version, VertexNumbers, Vtk,
 };
 
-use crate::output::sibling;
 
 /// Writes `particles` to `path` (a `.vtp` file), atomically: the file appears whole or not at all.
 pub fn write_particles_vtp(path: impl AsRef<Path>, particles: &Particles) -> io::Result<()> {
@@ -44,10 +43,10 @@ pub fn write_particles_vtp(path: impl AsRef<Path>, particles: &Particles) -> io:
         data: DataSet::inline(piece),
         file_path: None,
     };
-    let tmp = sibling(path, ".tmp.vtp");
-    vtk.export(&tmp)
-        .map_err(|e| io::Error::other(format!("cannot write {}: {e}", path.display())))?;
-    std::fs::rename(tmp, path)
+    scree_core::write_atomic_with(path, |tmp| {
+        vtk.export(tmp)
+            .map_err(|e| io::Error::other(format!("cannot write {}: {e}", path.display())))
+    })
 }
 
 #[cfg(test)]

@@ -43,5 +43,6 @@ pub fn update_neighbor_list(
 pub fn install(builder: &mut StepSchedule, world: &mut World, config: BroadphaseConfig) {
     world.insert_resource(config);
     world.insert_resource(NeighborList::default());
+    scree_core::register_state::<NeighborList>(world, "broadphase.neighbor_list");
     builder.add(StepSystems::Broadphase, update_neighbor_list);
 }

@@ -28,7 +28,7 @@ pub const NO_PAIR: u32 = u32::MAX;
 /// ([`Particles::id`]); this orientation survives re-sorting and is what contact history relies
 /// on. Pairs are sorted by `i` slot, then by `j` slot. Until the next rebuild the list is a
 /// superset of the touching pairs, as long as no particle moves more than half the skin.
-#[derive(Resource, Debug, Clone, Default, PartialEq)]
+#[derive(Resource, Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NeighborList {
     /// Slot of the first particle of each pair (the one with the smaller id).
     pub i: Vec<u32>,

@@ -4,12 +4,10 @@ use std::fmt;
 use std::time::Instant;
 
 use scree_broadphase::NeighborList;
+use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
-use std::path::Path;
-
-use scree_core::StepSystems;
-use scree_engine::RunError;
-use scree_engine::Simulation;
+use scree_core::{SimClock, StepSystems};
+use scree_engine::{RunError, Simulation, resolve_dt};
 use scree_scenes::DrumScene;
 use serde::Serialize;
 
@@ -80,14 +78,34 @@ impl fmt::Display for BenchReport {
     }
 }
 
-/// Times `steps` steps of the scene: a drum from its settled, rotating state (cached in
-/// `state_file` after the first call; fill, settling and spin-up are not timed), any other scene
-/// from its initial state.
-pub fn run(config: &SceneConfig, steps: u64, state_file: &Path) -> Result<BenchReport, RunError> {
-    let mut sim = if config.scene.as_any().is::<DrumScene>() {
-        scree_scenes::drum::run::rotating_state(config, state_file)?
-    } else {
-        Simulation::new(config)?
+/// Times `steps` steps of the scene: from `checkpoint`'s state when one is given, else a drum
+/// from its settled, rotating state (filled, settled and spun up first, not timed) and any other
+/// scene from its initial state.
+///
+/// A checkpoint's config may carry another `time.dt` than the one that made the state: the
+/// clock then goes on with the new step, and the stored half-step velocities v(t − dt_old/2)
+/// are taken as v(t − dt/2). That shifts the velocities of the first step by at most
+/// |a|·|dt − dt_old|/2, well below the velocity fluctuations of a flowing bed, so the timed
+/// steps are those of the new time step.
+pub fn run(
+    config: &SceneConfig,
+    checkpoint: Option<&Checkpoint>,
+    steps: u64,
+) -> Result<BenchReport, RunError> {
+    let mut sim = match checkpoint {
+        Some(c) => {
+            let mut sim = Simulation::from_checkpoint(config, c)?;
+            let dt = resolve_dt(config)?;
+            sim.world.resource_mut::<SimClock>().set_dt(dt);
+            sim
+        }
+        None if config.scene.as_any().is::<DrumScene>() => {
+            tracing::info!(
+                "settling and spinning up the drum first (not timed); to time from a saved state, make one with `scree run FILE --out DIR --stop-after spin-up` and run `scree bench --from DIR/checkpoint`"
+            );
+            scree_scenes::drum::run::rotating_state(config)?
+        }
+        None => Simulation::new(config)?,
     };
     sim.step(); // first neighbour-list build and allocations, not timed
     let rebuilds_before = sim.world.resource::<NeighborList>().rebuilds;

@@ -4,7 +4,6 @@ use std::fmt;
 use std::time::Instant;
 
 use scree_config::SceneConfig;
-use std::path::Path;
 
 use scree_core::Real;
 use scree_engine::RunError;
@@ -40,9 +39,9 @@ pub struct CheckReport {
     pub steps: Option<u64>,
     /// Wall time of a full run estimated from a short calibration run on this machine, s.
     pub estimated_wall_time_s: Option<Real>,
-    /// What the calibration ran on: `"settled state"` (a drum state cached by `scree bench`),
-    /// or `"initial placement"`, before the bed has formed its contacts, which makes the
-    /// estimate a lower bound (a settled drum costs about three times more per step).
+    /// What the calibration ran on: `"initial placement"`, before the bed has formed its
+    /// contacts, which makes the estimate a lower bound (a settled drum costs about three times
+    /// more per step; `scree bench --from` times a settled state).
     pub calibrated_on: Option<&'static str>,
     /// Warnings (accepted but unusual values).
     pub warnings: Vec<String>,
@@ -101,18 +100,16 @@ impl fmt::Display for CheckReport {
 }
 
 /// Checks `config` and derives its quantities; `calibrate` runs [`CALIBRATION_STEPS`] steps
-/// to estimate the wall time, from the settled drum state in `state_file` when `scree bench`
-/// has cached one for this config.
+/// from the initial placement to estimate the wall time.
 pub fn check(
     config: &SceneConfig,
     warnings: Vec<String>,
     calibrate: bool,
-    state_file: &Path,
 ) -> Result<CheckReport, RunError> {
     let dt = resolve_dt(config)?;
     let hertz = collision_time(config);
     let drum = config.scene.as_any().downcast_ref::<DrumScene>();
-    let sim = Simulation::new(config)?;
+    let mut sim = Simulation::new(config)?;
     let particles = sim.particles().len();
     let rayleigh = rayleigh_time(config, sim.particles().min_radius());
     let steps = config
@@ -121,22 +118,12 @@ pub fn check(
         .map(|t| (t / dt).round() as u64);
     let (estimated_wall_time_s, calibrated_on) = match (steps, calibrate) {
         (Some(steps), true) => {
-            let settled = match drum {
-                Some(_) => scree_scenes::drum::run::cached_rotating_state(config, state_file)?,
-                None => None,
-            };
-            let basis = if settled.is_some() {
-                "settled state"
-            } else {
-                "initial placement"
-            };
-            let mut sim = settled.unwrap_or(sim);
             sim.step();
             let start = Instant::now();
             sim.run(CALIBRATION_STEPS);
             (
                 Some(start.elapsed().as_secs_f64() / CALIBRATION_STEPS as Real * steps as Real),
-                Some(basis),
+                Some("initial placement"),
             )
         }
         _ => (None, None),

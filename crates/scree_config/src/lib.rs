@@ -137,12 +137,28 @@ impl SamplingConfig {
     }
 }
 
-/// `[output]`: optional files.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+/// `[output]`: optional files and checkpoints. These keys may change when a run is resumed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OutputConfig {
     /// Interval between particle snapshots for ParaView (`.vtp`), s; 0 (default) writes none.
     pub snapshot_interval: Real,
+    /// Wall-clock interval between checkpoints of a run, s (default
+    /// [`DEFAULT_CHECKPOINT_WALL_INTERVAL`]); 0 writes them only at the end of each phase and
+    /// when the run is stopped by a signal.
+    pub checkpoint_wall_interval: Real,
+}
+
+/// Default of `output.checkpoint_wall_interval`: ten minutes, s.
+pub const DEFAULT_CHECKPOINT_WALL_INTERVAL: Real = 600.0;
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        Self {
+            snapshot_interval: 0.0,
+            checkpoint_wall_interval: DEFAULT_CHECKPOINT_WALL_INTERVAL,
+        }
+    }
 }
 
 fn default_seed() -> u64 {
@@ -197,6 +213,11 @@ impl SceneConfig {
         ConfigError::check_non_negative(
             "output.snapshot_interval",
             self.output.snapshot_interval,
+            "s",
+        )?;
+        ConfigError::check_non_negative(
+            "output.checkpoint_wall_interval",
+            self.output.checkpoint_wall_interval,
             "s",
         )?;
         for (k, w) in self.walls.iter().enumerate() {

@@ -94,8 +94,16 @@ pub struct ContactForce {
 /// }
 /// ```
 pub trait PairKernel: Copy + Send + Sync + 'static {
-    /// Per-contact state, reset to `Default` when the contact opens.
-    type History: Copy + Default + Send + Sync + std::fmt::Debug + 'static;
+    /// Per-contact state, reset to `Default` when the contact opens. It is part of every
+    /// checkpoint, hence serde: derive `Serialize` and `Deserialize` on it.
+    type History: Copy
+        + Default
+        + Send
+        + Sync
+        + std::fmt::Debug
+        + serde::Serialize
+        + serde::de::DeserializeOwned
+        + 'static;
 
     /// False when the law never produces a tangential force: the engine then computes no
     /// contact torques at all.

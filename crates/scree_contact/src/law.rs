@@ -1,7 +1,7 @@
 use std::fmt;
 
 use bevy_ecs::prelude::World;
-use scree_core::{ConfigResult, Real, StepSchedule, StepSystems};
+use scree_core::{ConfigResult, Real, StepSchedule, StepSystems, register_state};
 
 use crate::kernel::{ContactForce, ContactPoint, PairKernel};
 use crate::systems::{
@@ -126,6 +126,10 @@ impl<K: PairKernel> InstalledLaw for LawBundle<K> {
         });
         world.insert_resource(PairLoads::default());
         world.insert_resource(PairHistory::<K>::default());
+        register_state::<PairLoads>(world, "contact.pair_loads");
+        if keeps_history {
+            register_state::<PairHistory<K>>(world, "contact.pair_history");
+        }
         if keeps_history {
             builder.add(StepSystems::Broadphase, carry_pair_history::<K>);
         }
@@ -138,6 +142,7 @@ impl<K: PairKernel> InstalledLaw for LawBundle<K> {
         if needs.walls > 0 {
             world.insert_resource(WallHistory::<K>::default());
             if keeps_history {
+                register_state::<WallHistory<K>>(world, "contact.wall_history");
                 builder.add(StepSystems::Broadphase, permute_wall_history::<K>);
             }
             if rolling {

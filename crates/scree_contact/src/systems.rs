@@ -33,7 +33,8 @@ pub struct Kernels<K: PairKernel> {
 }
 
 /// Contact history of every candidate pair, parallel to the [`NeighborList`]'s pairs.
-#[derive(Resource, Debug, Clone)]
+#[derive(Resource, Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(bound = "")]
 pub struct PairHistory<K: PairKernel> {
     /// One entry per candidate pair; `Default` while the pair does not touch.
     pub history: Vec<K::History>,
@@ -48,7 +49,8 @@ impl<K: PairKernel> Default for PairHistory<K> {
 }
 
 /// Contact history of every particle–wall couple: entry `slot · walls + wall`.
-#[derive(Resource, Debug, Clone)]
+#[derive(Resource, Debug, Clone, serde::Serialize, serde::Deserialize)]
+#[serde(bound = "")]
 pub struct WallHistory<K: PairKernel> {
     /// One entry per particle slot and wall.
     pub history: Vec<K::History>,
@@ -63,7 +65,7 @@ impl<K: PairKernel> Default for WallHistory<K> {
 }
 
 /// Per-pair results of the contact loop, parallel to the [`NeighborList`]'s pairs.
-#[derive(Resource, Debug, Clone, Default)]
+#[derive(Resource, Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct PairLoads {
     /// Force on particle i, N (xyz); w = |normal force|, N.
     pub force: Vec<Vec4>,

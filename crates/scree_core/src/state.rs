@@ -3,8 +3,10 @@
 //! Every crate that inserts a resource carrying state that evolves during a run (particles,
 //! clock, walls, neighbour list, contact history, samplers, a scene's run progress) registers
 //! it here with [`register_state`] under a stable name. [`capture_state`] encodes each
-//! registered resource in a portable binary encoding (postcard: little-endian, independent of
-//! the platform and of the backend that ran the steps) and [`restore_state`] decodes them back
+//! registered resource in a portable binary encoding (MessagePack: big-endian IEEE floats kept
+//! bit for bit, independent of the platform and of the backend that ran the steps, and
+//! self-describing, so tagged and flattened config types such as walls encode as they are) and
+//! [`restore_state`] decodes them back
 //! into a world built from the same config. Resources that the config alone determines (kernels,
 //! broadphase settings, gravity) are rebuilt from the config and not stored. Because a scene
 //! registers what it installs, a checkpoint holds exactly the state the scene's schedule has.
@@ -62,7 +64,7 @@ fn save_resource<R: Resource + Serialize>(world: &World) -> Result<Vec<u8>, Stat
         part: std::any::type_name::<R>().into(),
         message: "the resource is not in the world".into(),
     })?;
-    postcard::to_stdvec(resource).map_err(|e| StateError::Encoding {
+    rmp_serde::to_vec(resource).map_err(|e| StateError::Encoding {
         part: std::any::type_name::<R>().into(),
         message: e.to_string(),
     })
@@ -72,7 +74,7 @@ fn load_resource<R: Resource + DeserializeOwned>(
     world: &mut World,
     bytes: &[u8],
 ) -> Result<(), StateError> {
-    let value: R = postcard::from_bytes(bytes).map_err(|e| StateError::Encoding {
+    let value: R = rmp_serde::from_slice(bytes).map_err(|e| StateError::Encoding {
         part: std::any::type_name::<R>().into(),
         message: e.to_string(),
     })?;

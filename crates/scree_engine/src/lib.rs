@@ -7,7 +7,9 @@
 //! translation, and rotation only for laws that make torques. [`Simulation::step`] runs the
 //! schedule once. The [`ScheduleManifest`] lists what was built (`scree schedule`).
 
-pub mod state;
+pub mod checkpoint;
+
+pub use checkpoint::{CHECKPOINT_FILE, RunControl, checkpoint_config, read_checkpoint};
 
 use bevy_ecs::prelude::*;
 use scree_broadphase::BroadphaseConfig;
@@ -15,7 +17,7 @@ use scree_config::{SceneConfig, SceneSetup};
 use scree_contact::SceneNeeds;
 use scree_core::{
     ConfigError, ConfigResult, Gravity, Loads, Particles, Real, ScheduleManifest, SetTimes,
-    SimClock, StepSchedule, StepSystems,
+    SimClock, StepSchedule, StepSystems, register_state,
 };
 use scree_integrate::IntegrateNeeds;
 use scree_walls::{Walls, advance_walls};
@@ -95,6 +97,9 @@ impl Simulation {
         world.insert_resource(Loads::zeroed(particles.len()));
         world.insert_resource(Gravity(gravity));
         world.insert_resource(particles);
+        register_state::<SimClock>(&mut world, "clock");
+        register_state::<Particles>(&mut world, "particles");
+        register_state::<Loads>(&mut world, "loads");
 
         scree_broadphase::install(&mut schedule, &mut world, broadphase);
         law.install(&mut schedule, &mut world, SceneNeeds { walls: walls.len() });
@@ -102,6 +107,7 @@ impl Simulation {
             schedule.add(StepSystems::Wall, advance_walls);
         }
         world.insert_resource(Walls { walls });
+        register_state::<Walls>(&mut world, "walls");
         let torques =
             config.contact.sliding_friction() > 0.0 || config.contact.rolling_friction() > 0.0;
         scree_integrate::install(
@@ -209,6 +215,26 @@ pub enum RunError {
     /// A result could not be written or computed.
     #[error("{0}")]
     Output(String),
+    /// A signal stopped the run; its state was saved where one is written.
+    #[error(
+        "stopped by {name} at step {step} (t = {time:.6} s){}",
+        match checkpoint {
+            Some(p) => format!("; the state is saved in {}: resume with `scree run --resume {}`", p.display(), p.parent().map_or(p.clone(), |d| d.to_path_buf()).display()),
+            None => String::new(),
+        }
+    )]
+    Interrupted {
+        /// The signal's number (the process exits with 128 + it).
+        signal: usize,
+        /// The signal's name.
+        name: &'static str,
+        /// Steps completed.
+        step: u64,
+        /// Simulated time, s.
+        time: Real,
+        /// The checkpoint written, if any.
+        checkpoint: Option<std::path::PathBuf>,
+    },
 }
 
 /// The Rayleigh time step π·R·√(ρ/G)/(0.1631σ + 0.8766) of the smallest sphere, s (Li, Xu &

@@ -15,7 +15,7 @@ pub mod settling_box;
 
 pub use drum::{
     DrumScene,
-    run::{DrumSummary, RunOptions, run_drum},
+    run::{DrumOutcome, DrumPhase, DrumSummary, RunOptions, resume_drum, run_drum},
 };
 pub use impact::{ImpactReport, ImpactScene, ImpactTarget, run_impact};
 pub use settling_box::SettlingBox;

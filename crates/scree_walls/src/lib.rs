@@ -193,7 +193,7 @@ impl Wall {
 }
 
 /// The walls of the scene, indexed as in the config.
-#[derive(Resource, Debug, Clone, Default, PartialEq)]
+#[derive(Resource, Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Walls {
     /// Walls in config order.
     pub walls: Vec<Wall>,

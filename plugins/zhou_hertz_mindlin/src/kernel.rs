@@ -27,7 +27,7 @@ impl NormalForce for ZhouNormalKernel {
 }
 
 /// Accumulated tangential displacement δs of a contact, m (in the current tangent plane).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct TangentialDisplacement(pub Vec3);
 
 /// The full law: normal force plus Mindlin's tangential force (eqs. 4–5).

@@ -335,6 +335,9 @@ impl Scene for DrumScene {
         world: &mut World,
     ) {
         world.insert_resource(run::DrumSampler::new(self, config));
+        world.insert_resource(run::DrumProgress::default());
+        scree_core::register_state::<run::DrumSampler>(world, "drum.sampler");
+        scree_core::register_state::<run::DrumProgress>(world, "drum.progress");
         schedule.add(StepSystems::Sample, run::sample_drum);
     }
 

@@ -7,6 +7,12 @@
 //! and the instantaneous surface angle `run.snapshots_per_revolution` times per revolution; during
 //! the sampling window it also accumulates the time-averaged field. The state is checked 200 times
 //! per phase; a run that blows up stops with a diagnosis, and writes it with the last state.
+//!
+//! The run's progress ([`DrumProgress`]: phase, steps done in it, what earlier phases measured)
+//! is a resource of the world like the rest of the state, so a checkpoint taken after any step
+//! resumes the run exactly where it was ([`resume_drum`]). Checkpoints go to
+//! `<out>/checkpoint` at the end of each phase, every `output.checkpoint_wall_interval` seconds
+//! of wall time, and when a signal stops the run.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -14,24 +20,29 @@ use std::time::Instant;
 use bevy_ecs::prelude::*;
 use indicatif::{ProgressBar, ProgressStyle};
 use scree_analysis::{DrumAnalysis, FieldGrid, analyse_full, fit_surface};
+use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
 use scree_core::{Particles, Real, SimClock, Vec3};
-use scree_engine::{RunError, Simulation, rayleigh_time};
-use serde::Serialize;
+use scree_engine::{CHECKPOINT_FILE, RunControl, RunError, Simulation, rayleigh_time};
+use serde::{Deserialize, Serialize};
 
 use super::{AxialEnds, DrumScene};
 
 /// Options of a drum run that are not physics.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct RunOptions {
-    /// Directory of the output files (created if missing).
+    /// Directory of the output files and the checkpoint (created if missing).
     pub out_dir: PathBuf,
     /// Show a progress bar on stderr.
     pub progress: bool,
+    /// Set to a signal's number (by a signal handler) to stop the run with a checkpoint.
+    pub stop: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+    /// Stop after this phase, with a checkpoint (e.g. a settled, turning drum to benchmark from).
+    pub stop_after: Option<DrumPhase>,
 }
 
 /// One record of the flow-state series.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FlowSample {
     /// Simulated time, s.
     pub time: Real,
@@ -42,7 +53,7 @@ pub struct FlowSample {
 }
 
 /// The sample set's state: the flow-state series and the time-averaged field.
-#[derive(Resource, Debug, Clone)]
+#[derive(Resource, Debug, Clone, Serialize, Deserialize)]
 pub struct DrumSampler {
     /// Time-averaged cross-section field (filled during the sampling window only).
     pub field: FieldGrid,
@@ -85,7 +96,7 @@ impl DrumSampler {
 }
 
 /// The part of the drum's length whose particles are sampled.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct AxialSlab {
     /// z range, m (the whole period when `periodic`).
     pub z_range: (Real, Real),
@@ -273,24 +284,117 @@ pub struct DrumSummary {
     pub config: serde_json::Value,
 }
 
+/// The phases of a drum run, in order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DrumPhase {
+    /// Settling under gravity at rest (`run.settle_time`).
+    #[default]
+    Settle,
+    /// The speed ramps up linearly (`run.spin_up_revolutions`).
+    SpinUp,
+    /// Full speed, before the sampling window (`run.revolutions`).
+    Approach,
+    /// The sampling window (`run.sample_revolutions`).
+    Sampling,
+    /// Every phase is done; the analysis remains.
+    Done,
+}
+
+impl DrumPhase {
+    /// The phase's name in messages and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            DrumPhase::Settle => "settle",
+            DrumPhase::SpinUp => "spin-up",
+            DrumPhase::Approach => "approach",
+            DrumPhase::Sampling => "sampling",
+            DrumPhase::Done => "done",
+        }
+    }
+
+    /// The phase after this one.
+    fn next(self) -> Self {
+        match self {
+            DrumPhase::Settle => DrumPhase::SpinUp,
+            DrumPhase::SpinUp => DrumPhase::Approach,
+            DrumPhase::Approach => DrumPhase::Sampling,
+            DrumPhase::Sampling | DrumPhase::Done => DrumPhase::Done,
+        }
+    }
+}
+
+/// The settled bed, measured at the end of the settle phase.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SettledBed {
+    /// Bulk solid fraction (median over filled cells of one snapshot).
+    pub solid_fraction: Real,
+    /// Bulk volume of the bed as a fraction of the drum volume.
+    pub fill_level: Real,
+}
+
+/// How far a drum run has come: part of its state, so that a checkpoint resumes it exactly.
+#[derive(Resource, Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct DrumProgress {
+    /// The current phase.
+    pub phase: DrumPhase,
+    /// Steps done in the current phase.
+    pub phase_steps: u64,
+    /// The settled bed (from the end of the settle phase on).
+    pub settled: Option<SettledBed>,
+    /// Simulated time at which the sampling window opened, s (from then on).
+    pub window_start: Option<Real>,
+    /// Wall-clock time spent stepping, over every session of the run, s.
+    pub wall_time: Real,
+}
+
+/// How a drum run ended.
+#[derive(Debug, Clone)]
+pub enum DrumOutcome {
+    /// Every phase ran; the results are written.
+    Finished(Box<DrumSummary>),
+    /// The run stopped, as asked, at the end of a phase; its checkpoint holds the state.
+    Stopped(DrumPhase),
+}
+
 /// A drum simulation with its phases' bookkeeping.
 pub struct DrumRun<'a> {
     /// The simulation.
     pub sim: Simulation,
     drum: &'a DrumScene,
     config: &'a SceneConfig,
-    /// Wall-clock seconds spent stepping.
-    pub wall_time: Real,
     bar: ProgressBar,
     /// Steps between particle snapshots and their directory (`output.snapshot_interval` > 0).
     snapshots: Option<(u64, PathBuf)>,
+    control: RunControl,
 }
 
 impl<'a> DrumRun<'a> {
     /// Fills the drum and builds the simulation (the scene installs its sample system).
     pub fn new(config: &'a SceneConfig, progress: bool) -> Result<Self, RunError> {
+        Self::with_simulation(config, Simulation::new(config)?, progress)
+    }
+
+    /// The run of `checkpoint`, whose config `config` is (see [`scree_engine::checkpoint_config`]).
+    pub fn resume(
+        config: &'a SceneConfig,
+        checkpoint: &Checkpoint,
+        progress: bool,
+    ) -> Result<Self, RunError> {
+        let mut run =
+            Self::with_simulation(config, Simulation::from_checkpoint(config, checkpoint)?, progress)?;
+        if run.progress().phase > DrumPhase::SpinUp {
+            run.sim.set_sample_interval(run.steps_per_snapshot());
+        }
+        Ok(run)
+    }
+
+    fn with_simulation(
+        config: &'a SceneConfig,
+        sim: Simulation,
+        progress: bool,
+    ) -> Result<Self, RunError> {
         let drum = drum_of(config)?;
-        let sim = Simulation::new(config)?;
         let bar = if progress {
             ProgressBar::new(0)
         } else {
@@ -305,10 +409,24 @@ impl<'a> DrumRun<'a> {
             sim,
             drum,
             config,
-            wall_time: 0.0,
             bar,
             snapshots: None,
+            control: RunControl::none(),
         })
+    }
+
+    /// Writes checkpoints and stops on signals as `control` says.
+    pub fn set_control(&mut self, control: RunControl) {
+        self.control = control;
+    }
+
+    /// The run's progress.
+    pub fn progress(&self) -> &DrumProgress {
+        self.sim.world.resource::<DrumProgress>()
+    }
+
+    fn progress_mut(&mut self) -> Mut<'_, DrumProgress> {
+        self.sim.world.resource_mut::<DrumProgress>()
     }
 
     /// Writes a ParaView snapshot (`particles_<step>.vtp`) to `dir` every
@@ -338,6 +456,25 @@ impl<'a> DrumRun<'a> {
         (seconds / self.sim.clock().dt).round() as u64
     }
 
+    /// Steps between two samples of the flow state.
+    fn steps_per_snapshot(&self) -> u64 {
+        let per_revolution = self.config.run.snapshots_per_revolution as Real;
+        self.steps_for(self.drum.period() / per_revolution).max(1)
+    }
+
+    /// Steps of `phase`.
+    pub fn phase_steps(&self, phase: DrumPhase) -> u64 {
+        let run = self.config.run;
+        let period = self.drum.period();
+        match phase {
+            DrumPhase::Settle => self.steps_for(run.settle_time),
+            DrumPhase::SpinUp => self.steps_for(run.spin_up_revolutions * period),
+            DrumPhase::Approach => self.steps_for(run.revolutions * period),
+            DrumPhase::Sampling => self.steps_for(run.sample_revolutions * period),
+            DrumPhase::Done => 0,
+        }
+    }
+
     /// Sets the drum's angular velocity about +z (rad/s) on the shell and the end plates.
     pub fn set_rotation(&mut self, omega_z: Real) {
         let drum_walls = self.drum.walls().len();
@@ -349,38 +486,140 @@ impl<'a> DrumRun<'a> {
         }
     }
 
-    /// Runs `steps` steps, calling `before_step(self, k)` before each, in chunks between health
-    /// checks.
-    fn advance(
-        &mut self,
-        phase: &str,
-        steps: u64,
-        mut before_step: impl FnMut(&mut Self, u64),
-    ) -> Result<(), RunError> {
+    /// The progress in words, for checkpoints and messages.
+    fn describe_progress(&self) -> String {
+        let p = self.progress();
+        match p.phase {
+            DrumPhase::Done => "every phase done".into(),
+            phase => format!(
+                "{}, step {} of {}",
+                phase.name(),
+                p.phase_steps,
+                self.phase_steps(phase)
+            ),
+        }
+    }
+
+    /// Writes a checkpoint now (when the run writes them).
+    pub fn write_checkpoint(&mut self) -> Result<(), RunError> {
+        if self.control.path().is_none() {
+            return Ok(());
+        }
+        let checkpoint = self.sim.checkpoint(self.config, self.describe_progress())?;
+        self.control.write(&checkpoint)
+    }
+
+    /// Runs the current phase to its end, stepping from where it stands, with health checks
+    /// 200 times per phase, periodic checkpoints and stops on signals.
+    fn advance_phase(&mut self) -> Result<(), RunError> {
+        let phase = self.progress().phase;
+        let steps = self.phase_steps(phase);
         let chunk = (steps / 200).max(1);
         let max_speed = 50.0 * self.drum.omega() * self.drum.radius()
             + 10.0 * (self.drum.gravity * self.drum.diameter).sqrt();
-        let mut done = 0;
-        while done < steps {
+        let omega_z = self.drum.omega_z();
+        while self.progress().phase_steps < steps {
+            let done = self.progress().phase_steps;
             let n = chunk.min(steps - done);
             let start = Instant::now();
-            for k in 0..n {
-                before_step(self, done + k);
+            for k in done..done + n {
+                if phase == DrumPhase::SpinUp {
+                    self.set_rotation(omega_z * (k + 1) as Real / steps as Real);
+                }
                 self.sim.step();
+                self.progress_mut().phase_steps = k + 1;
                 self.write_snapshot_if_due()?;
+                if let Some((signal, name)) = self.control.stop_requested() {
+                    self.progress_mut().wall_time += start.elapsed().as_secs_f64();
+                    return Err(self.interrupted(signal, name));
+                }
+                if self.control.periodic_due() {
+                    self.write_checkpoint()?;
+                }
             }
             let seconds = start.elapsed().as_secs_f64();
-            self.wall_time += seconds;
-            done += n;
+            self.progress_mut().wall_time += seconds;
             self.bar.inc(n);
             self.bar.set_message(format!(
-                "{phase}  t = {:.3} s  {:.0} steps/s",
+                "{}  t = {:.3} s  {:.0} steps/s",
+                phase.name(),
                 self.sim.clock().time,
                 n as Real / seconds.max(1e-9)
             ));
             self.sim.check_health(max_speed)?;
             self.check_contained()?;
         }
+        Ok(())
+    }
+
+    /// Saves the state after a stop request and says how to resume.
+    fn interrupted(&mut self, signal: usize, name: &'static str) -> RunError {
+        let clock = self.sim.clock();
+        let checkpoint = match self.write_checkpoint() {
+            Ok(()) => self.control.path().map(Path::to_path_buf),
+            Err(e) => return e,
+        };
+        RunError::Interrupted {
+            signal,
+            name,
+            step: clock.step,
+            time: clock.time,
+            checkpoint,
+        }
+    }
+
+    /// What closes `phase` before the next one starts.
+    fn finish_phase(&mut self, phase: DrumPhase) {
+        match phase {
+            DrumPhase::Settle => {
+                let settled = self.settled_bed();
+                self.progress_mut().settled = Some(settled);
+            }
+            DrumPhase::SpinUp => {
+                self.set_rotation(self.drum.omega_z());
+                self.sim.set_sample_interval(self.steps_per_snapshot());
+            }
+            DrumPhase::Approach => {
+                let t = self.sim.clock().time;
+                self.progress_mut().window_start = Some(t);
+                self.sim.world.resource_mut::<DrumSampler>().averaging = true;
+            }
+            DrumPhase::Sampling | DrumPhase::Done => {}
+        }
+        let mut progress = self.progress_mut();
+        progress.phase = phase.next();
+        progress.phase_steps = 0;
+    }
+
+    /// Runs the phases from where the run stands until `last` is done (or all of them), with a
+    /// checkpoint at the end of each.
+    pub fn run_phases(&mut self, last: DrumPhase) -> Result<(), RunError> {
+        let total: u64 = [
+            DrumPhase::Settle,
+            DrumPhase::SpinUp,
+            DrumPhase::Approach,
+            DrumPhase::Sampling,
+        ]
+        .into_iter()
+        .filter(|&p| p <= last)
+        .map(|p| self.phase_steps(p))
+        .sum();
+        let current = self.progress().phase;
+        let done: u64 = [DrumPhase::Settle, DrumPhase::SpinUp, DrumPhase::Approach]
+            .into_iter()
+            .filter(|&p| p < current)
+            .map(|p| self.phase_steps(p))
+            .sum::<u64>()
+            + self.progress().phase_steps;
+        self.bar.set_length(total);
+        self.bar.set_position(done.min(total));
+        while self.progress().phase <= last && self.progress().phase != DrumPhase::Done {
+            let phase = self.progress().phase;
+            self.advance_phase()?;
+            self.finish_phase(phase);
+            self.write_checkpoint()?;
+        }
+        self.bar.finish_and_clear();
         Ok(())
     }
 
@@ -412,25 +651,9 @@ impl<'a> DrumRun<'a> {
         Ok(())
     }
 
-    /// Settles the bed, ramps the drum up to speed and leaves it turning at full speed.
-    pub fn settle_and_spin_up(&mut self) -> Result<(Real, Real), RunError> {
-        let run = self.config.run;
-        let settle = self.steps_for(run.settle_time);
-        let ramp = self.steps_for(run.spin_up_revolutions * self.drum.period());
-        self.bar.inc_length(settle + ramp);
-        self.advance("settle", settle, |_, _| {})?;
-        let settled = self.settled_bed();
-        let omega_z = self.drum.omega_z();
-        self.advance("spin-up", ramp, |s, k| {
-            s.set_rotation(omega_z * (k + 1) as Real / ramp as Real)
-        })?;
-        self.set_rotation(omega_z);
-        Ok(settled)
-    }
-
     /// Bulk solid fraction of the bed (median over filled cells of one snapshot) and the fill
     /// level it occupies.
-    fn settled_bed(&self) -> (Real, Real) {
+    fn settled_bed(&self) -> SettledBed {
         let sampler = self.sim.world.resource::<DrumSampler>();
         let mut grid = FieldGrid::new(sampler.field.radius(), sampler.field.cell_size());
         let p = self.sim.particles();
@@ -441,26 +664,10 @@ impl<'a> DrumRun<'a> {
             .iter()
             .map(|x| 4.0 / 3.0 * scree_core::PI * x.w.powi(3))
             .sum();
-        (phi, solid / phi / self.drum.volume())
-    }
-
-    /// Turns the drum for `run.revolutions` and then samples for `run.sample_revolutions`.
-    pub fn approach_and_sample(&mut self) -> Result<Real, RunError> {
-        let run = self.config.run;
-        let period = self.drum.period();
-        let per_snapshot = self
-            .steps_for(period / run.snapshots_per_revolution as Real)
-            .max(1);
-        self.sim.set_sample_interval(per_snapshot);
-        let approach = self.steps_for(run.revolutions * period);
-        let window = self.steps_for(run.sample_revolutions * period);
-        self.bar.inc_length(approach + window);
-        self.advance("approach to steady state", approach, |_, _| {})?;
-        let window_start = self.sim.clock().time;
-        self.sim.world.resource_mut::<DrumSampler>().averaging = true;
-        self.advance("sampling", window, |_, _| {})?;
-        self.bar.finish_and_clear();
-        Ok(window_start)
+        SettledBed {
+            solid_fraction: phi,
+            fill_level: solid / phi / self.drum.volume(),
+        }
     }
 
     /// The analysis of the averaged field.
@@ -474,36 +681,63 @@ impl<'a> DrumRun<'a> {
         )
         .map_err(|e| RunError::Output(format!("analysis of the sampled field failed: {e}")))
     }
-}
 
-/// A drum settled and turning at full speed, read from the state file `path` if it was made
-/// from the same resolved config; `None` when there is no such state.
-pub fn cached_rotating_state(
-    config: &SceneConfig,
-    path: &Path,
-) -> Result<Option<Simulation>, RunError> {
-    let cached = scree_engine::state::read_particles(path, &config.to_toml())
-        .map_err(|e| RunError::Output(format!("cannot read {}: {e}", path.display())))?;
-    let Some(particles) = cached else {
-        return Ok(None);
-    };
-    let mut run = DrumRun::new(config, false)?;
-    *run.sim.particles_mut() = particles;
-    run.set_rotation(run.drum.omega_z());
-    Ok(Some(run.sim))
-}
-
-/// A drum settled and turning at full speed: the cached state of `path` (see
-/// [`cached_rotating_state`]), else filled, settled and spun up now and stored there. Contact
-/// history is not stored: a cached state starts with fresh contacts.
-pub fn rotating_state(config: &SceneConfig, path: &Path) -> Result<Simulation, RunError> {
-    if let Some(sim) = cached_rotating_state(config, path)? {
-        return Ok(sim);
+    /// The summary of a finished run and its analysis.
+    fn summary(&self) -> Result<(DrumSummary, DrumAnalysis), RunError> {
+        let analysis = self.analyse()?;
+        let drum = self.drum;
+        let progress = self.progress();
+        let missing = |what: &str| RunError::Output(format!("the run has no {what} yet"));
+        let settled = progress.settled.ok_or_else(|| missing("settled bed"))?;
+        let window_start = progress.window_start.ok_or_else(|| missing("sampling window"))?;
+        let sampler = self.sim.world.resource::<DrumSampler>();
+        let steady_state = SteadyState::assess(&sampler.series, window_start, drum.period());
+        let clock = self.sim.clock();
+        let particles = self.sim.particles().len();
+        let omega = drum.omega();
+        let m = &analysis.metrics;
+        let rayleigh = rayleigh_time(self.config, self.sim.particles().min_radius());
+        let summary = DrumSummary {
+            dynamic_angle_of_repose_deg: m.dynamic_angle_of_repose_deg,
+            surface_slope: m.surface_slope,
+            surface_intercept_m: m.surface_intercept_m,
+            flowing_layer_thickness_m: m.flowing_layer_thickness_m,
+            flowing_layer_thickness_over_d: m.flowing_layer_thickness_diameters,
+            max_surface_velocity_m_s: m.max_surface_velocity_m_s,
+            surface_velocity_over_wall_speed: m.max_surface_velocity_m_s
+                / (omega * drum.radius()),
+            froude_number: drum.froude_number(),
+            rotation_rad_s: omega,
+            particles,
+            dt_s: clock.dt,
+            rayleigh_time_s: rayleigh,
+            dt_over_rayleigh: rayleigh.map(|t| clock.dt / t),
+            steps: clock.step,
+            simulated_time_s: clock.time,
+            wall_time_s: progress.wall_time,
+            particle_steps_per_s: particles as Real * clock.step as Real / progress.wall_time,
+            backend: "cpu",
+            threads: rayon::current_num_threads(),
+            steady_state,
+            settled_solid_fraction: settled.solid_fraction,
+            settled_fill_level: settled.fill_level,
+            flux_downslope_m2_s: m.flux_downslope,
+            flux_upslope_m2_s: m.flux_upslope,
+            flux_balance_rel: m.flux_balance_rel,
+            passive_solid_body_error: m.passive_solid_body_error,
+            snapshots: m.snapshots,
+            scree_version: env!("CARGO_PKG_VERSION"),
+            config: serde_json::to_value(self.config).unwrap_or(serde_json::Value::Null),
+        };
+        Ok((summary, analysis))
     }
+}
+
+/// A drum settled and turning at full speed: filled, settled and spun up now (for benchmarks
+/// of a scene without a saved state; `scree bench --from` times from a checkpoint instead).
+pub fn rotating_state(config: &SceneConfig) -> Result<Simulation, RunError> {
     let mut run = DrumRun::new(config, false)?;
-    run.settle_and_spin_up()?;
-    scree_engine::state::write_particles(path, &config.to_toml(), run.sim.particles())
-        .map_err(io_error(path))?;
+    run.run_phases(DrumPhase::SpinUp)?;
     Ok(run.sim)
 }
 
@@ -527,64 +761,88 @@ fn io_error(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
     move |e| RunError::Output(format!("cannot write {}: {e}", path.display()))
 }
 
-/// Runs a drum scene through all its phases and writes `summary.json`, `field.csv`,
-/// `profile.csv`, `field.png` and `profile.png` to `options.out_dir`.
-pub fn run_drum(config: &SceneConfig, options: &RunOptions) -> Result<DrumSummary, RunError> {
-    let drum = drum_of(config)?;
-    let mut run = DrumRun::new(config, options.progress)?;
+/// Fails unless files can be created in `dir` (created if missing): checked before a run starts,
+/// so that no simulation time is lost to an output folder that cannot be written.
+pub fn check_output_dir(dir: &Path) -> Result<(), RunError> {
+    let refuse = |e: std::io::Error| {
+        RunError::Output(format!(
+            "the output folder {} cannot be written: {e}",
+            dir.display()
+        ))
+    };
+    std::fs::create_dir_all(dir).map_err(refuse)?;
+    let probe = dir.join(".scree-write-check");
+    scree_core::write_atomic(&probe, b"").map_err(refuse)?;
+    std::fs::remove_file(&probe).map_err(refuse)?;
+    // The diagnosis of an earlier failed run in the same folder no longer applies.
+    for stale in [FAILURE_REPORT, FAILURE_STATE] {
+        match std::fs::remove_file(dir.join(stale)) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(refuse(e)),
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// The diagnosis a failed run writes.
+const FAILURE_REPORT: &str = "failure.json";
+/// The last particle state a failed run writes.
+const FAILURE_STATE: &str = "failure.vtp";
+
+/// Runs a drum scene through all its phases (or up to `options.stop_after`) and writes
+/// `summary.json`, `field.csv`, `profile.csv`, `field.png` and `profile.png` to
+/// `options.out_dir`, with checkpoints in `<out_dir>/checkpoint`.
+pub fn run_drum(config: &SceneConfig, options: &RunOptions) -> Result<DrumOutcome, RunError> {
+    check_output_dir(&options.out_dir)?;
+    let run = DrumRun::new(config, options.progress)?;
+    drive(run, options)
+}
+
+/// Resumes the run of `checkpoint` (whose config `config` is) and finishes it as
+/// [`run_drum`] would have: the same state after every step, the same outputs.
+pub fn resume_drum(
+    config: &SceneConfig,
+    checkpoint: &Checkpoint,
+    options: &RunOptions,
+) -> Result<DrumOutcome, RunError> {
+    check_output_dir(&options.out_dir)?;
+    let run = DrumRun::resume(config, checkpoint, options.progress)?;
+    drive(run, options)
+}
+
+fn drive(mut run: DrumRun, options: &RunOptions) -> Result<DrumOutcome, RunError> {
+    let config = run.config;
     run.write_snapshots_to(&options.out_dir.join("snapshots"));
-    let phases = run
-        .settle_and_spin_up()
-        .and_then(|settled| Ok((settled, run.approach_and_sample()?)))
-        .and_then(|phases| Ok((phases, run.analyse()?)));
-    let (((settled_solid_fraction, settled_fill_level), window_start), analysis) = match phases {
-        Ok(done) => done,
+    run.set_control(RunControl::new(
+        Some(options.out_dir.join(CHECKPOINT_FILE)),
+        config.output.checkpoint_wall_interval,
+        options.stop.clone(),
+    ));
+    let last = options.stop_after.unwrap_or(DrumPhase::Sampling);
+    let finished = run.run_phases(last).and_then(|()| {
+        if last < DrumPhase::Sampling {
+            Ok(None)
+        } else {
+            run.summary().map(Some)
+        }
+    });
+    match finished {
+        Ok(None) => Ok(DrumOutcome::Stopped(last)),
+        Ok(Some((summary, analysis))) => {
+            let sampler = run.sim.world.resource::<DrumSampler>();
+            write_outputs(&options.out_dir, &summary, &analysis, &sampler.field, run.drum)?;
+            Ok(DrumOutcome::Finished(Box::new(summary)))
+        }
+        Err(e @ RunError::Interrupted { .. }) => {
+            run.bar.abandon();
+            Err(e)
+        }
         Err(e) => {
             run.bar.abandon();
             write_failure(&options.out_dir, &e, &run)?;
-            return Err(e);
+            Err(e)
         }
-    };
-    let sampler = run.sim.world.resource::<DrumSampler>();
-    let steady_state = SteadyState::assess(&sampler.series, window_start, drum.period());
-    let clock = run.sim.clock();
-    let particles = run.sim.particles().len();
-    let omega = drum.omega();
-    let m = &analysis.metrics;
-    let rayleigh = rayleigh_time(config, run.sim.particles().min_radius());
-    let summary = DrumSummary {
-        dynamic_angle_of_repose_deg: m.dynamic_angle_of_repose_deg,
-        surface_slope: m.surface_slope,
-        surface_intercept_m: m.surface_intercept_m,
-        flowing_layer_thickness_m: m.flowing_layer_thickness_m,
-        flowing_layer_thickness_over_d: m.flowing_layer_thickness_diameters,
-        max_surface_velocity_m_s: m.max_surface_velocity_m_s,
-        surface_velocity_over_wall_speed: m.max_surface_velocity_m_s / (omega * drum.radius()),
-        froude_number: drum.froude_number(),
-        rotation_rad_s: omega,
-        particles,
-        dt_s: clock.dt,
-        rayleigh_time_s: rayleigh,
-        dt_over_rayleigh: rayleigh.map(|t| clock.dt / t),
-        steps: clock.step,
-        simulated_time_s: clock.time,
-        wall_time_s: run.wall_time,
-        particle_steps_per_s: particles as Real * clock.step as Real / run.wall_time,
-        backend: "cpu",
-        threads: rayon::current_num_threads(),
-        steady_state,
-        settled_solid_fraction,
-        settled_fill_level,
-        flux_downslope_m2_s: m.flux_downslope,
-        flux_upslope_m2_s: m.flux_upslope,
-        flux_balance_rel: m.flux_balance_rel,
-        passive_solid_body_error: m.passive_solid_body_error,
-        snapshots: m.snapshots,
-        scree_version: env!("CARGO_PKG_VERSION"),
-        config: serde_json::to_value(config).unwrap_or(serde_json::Value::Null),
-    };
-    write_outputs(&options.out_dir, &summary, &analysis, &sampler.field, drum)?;
-    Ok(summary)
+    }
 }
 
 /// What a failed run leaves behind: `failure.json` with the diagnosis and the flow-state series
@@ -598,11 +856,11 @@ fn write_failure(dir: &Path, error: &RunError, run: &DrumRun) -> Result<(), RunE
         "simulated_time_s": clock.time,
         "flow_state": run.sim.world.resource::<DrumSampler>().series,
     });
-    let path = dir.join("failure.json");
+    let path = dir.join(FAILURE_REPORT);
     let text =
         serde_json::to_string_pretty(&report).map_err(|e| RunError::Output(e.to_string()))?;
-    scree_analysis::write_atomic(&path, text.as_bytes()).map_err(io_error(&path))?;
-    let path = dir.join("failure.vtp");
+    scree_core::write_atomic(&path, text.as_bytes()).map_err(io_error(&path))?;
+    let path = dir.join(FAILURE_STATE);
     scree_analysis::write_particles_vtp(&path, run.sim.particles()).map_err(io_error(&path))
 }
 
@@ -618,7 +876,7 @@ fn write_outputs(
     let path = dir.join("summary.json");
     let json =
         serde_json::to_string_pretty(summary).map_err(|e| RunError::Output(e.to_string()))?;
-    scree_analysis::write_atomic(&path, json.as_bytes()).map_err(io_error(&path))?;
+    scree_core::write_atomic(&path, json.as_bytes()).map_err(io_error(&path))?;
     let path = dir.join("field.csv");
     scree_analysis::write_field_csv(&path, field, omega_z, drum.radius())
         .map_err(io_error(&path))?;
