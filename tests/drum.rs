@@ -8,7 +8,7 @@ use std::sync::OnceLock;
 
 use scree_broadphase::{BroadphaseConfig, NeighborList, PeriodicBox};
 use scree_core::{ConfigError, Real};
-use scree_scenes::{DrumScene, DrumSummary, RunOptions};
+use scree_scenes::{DrumOutcome, DrumScene, DrumSummary, RunOptions};
 use scree_tests::{config_file, rel, scene};
 
 fn drum(config: &scree_config::SceneConfig) -> &DrumScene {
@@ -76,14 +76,18 @@ fn small_drum() -> &'static DrumSummary {
     RUN.get_or_init(|| {
         let config = scene(&config_file("drum/small.toml"), &[]);
         let out_dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("small_drum");
-        scree_scenes::run_drum(
+        match scree_scenes::run_drum(
             &config,
             &RunOptions {
                 out_dir,
-                progress: false,
+                ..Default::default()
             },
         )
         .expect("the small drum runs")
+        {
+            DrumOutcome::Finished(summary) => *summary,
+            DrumOutcome::Stopped(phase) => panic!("stopped after {phase:?}"),
+        }
     })
 }
 

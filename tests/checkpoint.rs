@@ -1,0 +1,132 @@
+//! Checkpoints are exact: N steps, a checkpoint through its file format, a resumed simulation
+//! and N more steps give the same state, bit for bit, as 2N steps straight, for the small drum
+//! with friction (tangential history), rolling friction, a turning shell and end plates, on 1 and
+//! 2 threads, also when the checkpoint is taken on the step just before a re-sort of the particle
+//! storage (whose slot order fixes the summation order from then on).
+//!
+//! "The same state" is every part the schedule registered — particles, loads, clock, walls,
+//! neighbour list with its reference positions and counters, pair and wall contact histories,
+//! the drum's sampler and progress — compared as encoded bytes.
+
+use scree_broadphase::NeighborList;
+use scree_checkpoint::Checkpoint;
+use scree_config::SceneConfig;
+use scree_core::capture_state;
+use scree_engine::Simulation;
+use scree_scenes::DrumScene;
+use scree_tests::{config_file, scene};
+
+/// The small drum, re-sorting every 2 rebuilds so that re-sorts happen within a few hundred
+/// steps.
+fn config() -> SceneConfig {
+    scene(&config_file("drum/small.toml"), &["broadphase.sort_every=2"])
+}
+
+/// The drum turning at full speed from the start, as a run's shell and plates turn.
+fn turning_drum(config: &SceneConfig) -> Simulation {
+    let mut sim = Simulation::new(config).unwrap();
+    let drum = config.scene.as_any().downcast_ref::<DrumScene>().unwrap();
+    let omega = drum.omega_z();
+    for w in sim.world.resource_mut::<scree_walls::Walls>().walls.iter_mut() {
+        w.motion.angular_velocity = scree_core::Vec3::new(0.0, 0.0, omega);
+    }
+    sim
+}
+
+/// Through the file format and back into a new simulation.
+fn resumed(sim: &Simulation, config: &SceneConfig) -> Simulation {
+    let path = std::path::Path::new("checkpoint");
+    let bytes = sim.checkpoint(config, "test".into()).unwrap().to_bytes();
+    let checkpoint = Checkpoint::from_bytes(&bytes, path).unwrap();
+    let stored = scree_engine::checkpoint_config(&checkpoint, &[], &[], "a test").unwrap();
+    Simulation::from_checkpoint(&stored, &checkpoint).unwrap()
+}
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+/// Touching particle pairs and particles touching the shell, so that the test is known to
+/// carry contact history across the checkpoint.
+fn contacts(sim: &Simulation, config: &SceneConfig) -> (usize, usize) {
+    let p = sim.particles();
+    let list = sim.world.resource::<NeighborList>();
+    let pairs = (0..list.len())
+        .filter(|&k| {
+            let (a, b) = (p.position[list.i[k] as usize], p.position[list.j[k] as usize]);
+            (a.truncate() - b.truncate()).length() < a.w + b.w
+        })
+        .count();
+    let r = config.scene.as_any().downcast_ref::<DrumScene>().unwrap().radius();
+    let shell = p.position.iter().filter(|x| x.x.hypot(x.y) + x.w > r).count();
+    (pairs, shell)
+}
+
+/// The steps (1-based) on which the storage was re-sorted, within `steps` steps from the start.
+fn resort_steps(config: &SceneConfig, steps: u64) -> Vec<u64> {
+    let mut sim = turning_drum(config);
+    let mut sorts = 0;
+    let mut at = Vec::new();
+    for k in 1..=steps {
+        sim.step();
+        let now = sim.world.resource::<NeighborList>().sorts;
+        if now > sorts {
+            at.push(k);
+            sorts = now;
+        }
+    }
+    at
+}
+
+/// The state after `first` steps, a checkpoint and `second` more steps, and after
+/// `first + second` steps straight.
+fn split_and_straight(config: &SceneConfig, first: u64, second: u64) -> [Vec<(String, Vec<u8>)>; 2] {
+    let mut straight = turning_drum(config);
+    straight.run(first + second);
+    let mut before = turning_drum(config);
+    before.run(first);
+    let (pairs, shell) = contacts(&before, config);
+    assert!(pairs > 100 && shell > 10, "few contacts at the checkpoint: {pairs} pairs, {shell} at the shell");
+    let mut after = resumed(&before, config);
+    assert_eq!(capture_state(&after.world).unwrap(), capture_state(&before.world).unwrap());
+    after.run(second);
+    [capture_state(&after.world).unwrap(), capture_state(&straight.world).unwrap()]
+}
+
+#[test]
+fn a_resumed_drum_is_bitwise_the_uninterrupted_one_on_1_and_2_threads() {
+    let config = config();
+    let mut one = None;
+    for threads in [1, 2] {
+        let [resumed, straight] = in_pool(threads, || split_and_straight(&config, 6000, 3000));
+        let names: Vec<&str> = straight.iter().map(|(n, _)| n.as_str()).collect();
+        for part in ["particles", "broadphase.neighbor_list", "contact.pair_history", "contact.wall_history", "walls", "drum.progress"] {
+            assert!(names.contains(&part), "{part} is not in the state: {names:?}");
+        }
+        for ((name, a), (_, b)) in resumed.iter().zip(&straight) {
+            assert!(a == b, "{threads} threads: `{name}` differs after the restart");
+        }
+        match &one {
+            None => one = Some(straight),
+            Some(first) => assert!(*first == straight, "the thread count changed the state"),
+        }
+    }
+}
+
+#[test]
+fn a_checkpoint_just_before_a_resort_resumes_bitwise() {
+    let config = config();
+    let resorts = resort_steps(&config, 8000);
+    // The first re-sort is the first rebuild's; take one of a settling bed with contacts.
+    let k = *resorts.iter().find(|&&k| k > 3000).expect("a re-sort after step 3000");
+    for threads in [1, 2] {
+        let [resumed, straight] = in_pool(threads, || split_and_straight(&config, k - 1, 500));
+        for ((name, a), (_, b)) in resumed.iter().zip(&straight) {
+            assert!(a == b, "{threads} threads, checkpoint at step {}: `{name}` differs", k - 1);
+        }
+    }
+}
