@@ -4,11 +4,16 @@ use rayon::prelude::*;
 use scree_core::{Real, Vec3, Vec4};
 
 use crate::PeriodicBox;
-use crate::settings::short;
 
 /// A uniform grid of `n[0] × n[1] × n[2]` cells, x fastest. On a periodic axis it spans the
-/// period exactly (at least 3 cells); on an open axis it spans the bounding box of the finite
-/// particle positions, and coordinates outside are clamped into the edge cells.
+/// period exactly; on an open axis it spans the bounding box of the finite particle positions,
+/// and coordinates outside are clamped into the edge cells.
+///
+/// A periodic axis of 3 or more cells takes each pair's image shift from the stencil offset. A
+/// *short* periodic axis (1 or 2 cells, a period below three cell edges) visits each of its cells
+/// once and takes the shift from the minimum image of the pair's separation instead
+/// ([`Grid::min_image`]): with 2 cells, cell +1 and cell −1 are the same cell, and with 1 cell
+/// both are the cell itself.
 #[derive(Debug, Clone)]
 pub(crate) struct Grid {
     /// Lower corner, m.
@@ -23,34 +28,25 @@ pub(crate) struct Grid {
 
 impl Grid {
     /// A grid of cells no smaller than `cell_min` (m) on every axis, with at most
-    /// `max_cells` cells (cells are enlarged uniformly until it fits). Errors when a periodic
-    /// axis holds fewer than 3 cells of `cell_min`.
+    /// `max_cells` cells (cells are enlarged uniformly until it fits, keeping at least 3 cells
+    /// on a periodic axis that holds 3). A periodic axis shorter than `cell_min` still gets one
+    /// cell: every pair is then listed once, with its minimum image.
     pub(crate) fn new(
         position: &[Vec4],
         cell_min: Real,
         periodic: &PeriodicBox,
         max_cells: usize,
-    ) -> Result<Grid, String> {
+    ) -> Grid {
         let (lo, hi) = bounding_box(position);
         let mut origin = [0.0; 3];
         let mut extent = [0.0; 3];
         let mut period = [None; 3];
         for a in 0..3 {
-            match periodic.axes[a] {
+            match periodic.bounds(a) {
                 Some((l, h)) => {
                     origin[a] = l;
                     extent[a] = h - l;
                     period[a] = Some(h - l);
-                    let cells = (extent[a] / cell_min).floor();
-                    if cells.is_nan() || cells < 3.0 {
-                        return Err(format!(
-                            "scene.periodic: periodic axis {} has length {} m, which holds fewer \
-                             than 3 broadphase cells of {} m (2 × largest radius + skin)",
-                            ["x", "y", "z"][a],
-                            short(extent[a]),
-                            short(cell_min)
-                        ));
-                    }
                 }
                 None if lo[a] <= hi[a] => {
                     origin[a] = lo[a];
@@ -59,18 +55,28 @@ impl Grid {
                 None => {}
             }
         }
+        // Fewest cells per axis: 1, or on a periodic axis as many as fit, up to 3 (NaN gives 1).
+        let fewest: [Real; 3] = std::array::from_fn(|a| {
+            let fit = period[a].map_or(1.0, |p| (p / cell_min).floor());
+            if fit >= 3.0 {
+                3.0
+            } else if fit >= 1.0 {
+                fit
+            } else {
+                1.0
+            }
+        });
         let cells_at = |scale: Real| -> [Real; 3] {
             std::array::from_fn(|a| {
                 let k = (extent[a] / (cell_min * scale)).floor();
-                let min = if period[a].is_some() { 3.0 } else { 1.0 };
-                if k >= min { k } else { min }
+                if k >= fewest[a] { k } else { fewest[a] }
             })
         };
         let mut scale = 1.0;
         let mut n = cells_at(scale);
         loop {
             let total = n[0] * n[1] * n[2];
-            let at_min = (0..3).all(|a| n[a] <= if period[a].is_some() { 3.0 } else { 1.0 });
+            let at_min = (0..3).all(|a| n[a] <= fewest[a]);
             if total <= max_cells as Real || at_min {
                 break;
             }
@@ -86,12 +92,12 @@ impl Grid {
             };
             1.0 / w
         });
-        Ok(Grid {
+        Grid {
             origin,
             inv_w,
             n,
             period,
-        })
+        }
     }
 
     /// Number of cells.
@@ -118,12 +124,48 @@ impl Grid {
         [cell % nx, (cell / nx) % ny, cell / (nx * ny)]
     }
 
-    /// The neighbour cells of coordinate `c` on axis `a` (itself and the adjacent ones, wrapped on
-    /// a periodic axis) with the image displacement (m) to add to a partner found there; returns
+    /// Period of axis `a` when it is a short periodic axis (fewer than 3 cells), m.
+    fn short_period(&self, a: usize) -> Option<Real> {
+        self.period[a].filter(|_| self.n[a] < 3)
+    }
+
+    /// True when some periodic axis is short, so that pairs need [`Grid::min_image`].
+    pub(crate) fn has_short_axis(&self) -> bool {
+        (0..3).any(|a| self.short_period(a).is_some())
+    }
+
+    /// `shift` (m) with its component on every short periodic axis of period `L` replaced by the
+    /// minimum image of the separation `d = x_i − x_j` (m): `L` when `d > L/2`, `−L` when
+    /// `d < −L/2`, else 0, so that `x_i − (x_j + shift)` lies within half a period there.
+    pub(crate) fn min_image(&self, d: Vec3, shift: Vec3) -> Vec3 {
+        let mut out = shift.to_array();
+        for (a, s) in out.iter_mut().enumerate() {
+            if let Some(p) = self.short_period(a) {
+                *s = if d[a] > 0.5 * p {
+                    p
+                } else if d[a] < -0.5 * p {
+                    -p
+                } else {
+                    0.0
+                };
+            }
+        }
+        Vec3::from_array(out)
+    }
+
+    /// The distinct neighbour cells of coordinate `c` on axis `a` (itself and the adjacent ones,
+    /// wrapped on a periodic axis) with the image displacement (m) to add to a partner found
+    /// there (zero on a short periodic axis, whose shift comes from [`Grid::min_image`]); returns
     /// the entries and how many are valid.
     pub(crate) fn stencil(&self, a: usize, c: usize) -> ([(usize, Real); 3], usize) {
         let n = self.n[a];
         let mut out = [(0, 0.0); 3];
+        if self.short_period(a).is_some() {
+            for (k, e) in out.iter_mut().take(n).enumerate() {
+                *e = (k, 0.0);
+            }
+            return (out, n);
+        }
         let mut k = 0;
         for d in [-1isize, 0, 1] {
             let t = c as isize + d;

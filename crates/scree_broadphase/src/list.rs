@@ -144,10 +144,12 @@ impl NeighborList {
     /// Rebuilds the list now: wraps positions on periodic axes into `[lo, hi)`, re-sorts the
     /// particles in cell order when due (every `config.sort_every` rebuilds, starting with the
     /// first), bins them into cells of at least `2 · max radius + skin` and collects the pairs.
+    /// Periodic axes of any length are handled; below the length that
+    /// [`BroadphaseConfig::resolve`] accepts (twice the cut-off), a pair that touches through
+    /// two images is listed once, with its minimum image.
     ///
     /// # Panics
-    /// When a periodic axis holds fewer than 3 cells (message names `scene.periodic`), or when
-    /// the number of pairs does not fit in `u32`.
+    /// When the number of particles or pairs does not fit in `u32`.
     pub fn rebuild(&mut self, particles: &mut Particles, config: &BroadphaseConfig) {
         let n = particles.len();
         assert!(n < u32::MAX as usize, "too many particles for u32 slots");
@@ -160,8 +162,7 @@ impl NeighborList {
         }
 
         let cell_min = config.cell_size(particles.max_radius()) * (1.0 + CELL_MARGIN);
-        let grid = Grid::new(&particles.position, cell_min, &periodic, 8 * n + 64)
-            .unwrap_or_else(|e| panic!("{e}"));
+        let grid = Grid::new(&particles.position, cell_min, &periodic, 8 * n + 64);
         let mut cell_of: Vec<u32> = particles
             .position
             .par_iter()
@@ -196,15 +197,14 @@ impl NeighborList {
             cursor[c as usize] += 1;
         }
 
-        let chunks = build_rows(
-            particles,
-            &grid,
-            &cell_of,
-            &cell_start,
-            &cell_items,
-            config.skin,
-            periodic.is_periodic(),
-        );
+        let cells = (&grid, &cell_of[..], &cell_start[..], &cell_items[..]);
+        // A short periodic axis needs the minimum image of every pair; other axes take the
+        // stencil's shift as it is, with no per-pair work.
+        let chunks = if grid.has_short_axis() {
+            build_rows(particles, cells, config.skin, |d, s| grid.min_image(d, s))
+        } else {
+            build_rows(particles, cells, config.skin, |_, s| s)
+        };
 
         let old_j = std::mem::take(&mut self.j);
         let old_row_start = std::mem::take(&mut self.row_start);
@@ -268,18 +268,18 @@ impl NeighborList {
 }
 
 /// Collects the rows of all slots, `ROW_CHUNK` slots per rayon work item, each row sorted by `j`.
+/// `cells` is the grid with each slot's cell, the cell offsets and the slots per cell; `image`
+/// maps a candidate's separation `x_i − x_j` (m) and its stencil shift (m) to its image shift.
 fn build_rows(
     particles: &Particles,
-    grid: &Grid,
-    cell_of: &[u32],
-    cell_start: &[u32],
-    cell_items: &[u32],
+    (grid, cell_of, cell_start, cell_items): (&Grid, &[u32], &[u32], &[u32]),
     skin: Real,
-    periodic: bool,
+    image: impl Fn(Vec3, Vec3) -> Vec3 + Sync,
 ) -> Vec<RowChunk> {
     let n = particles.len();
     let pos = &particles.position;
     let id = &particles.id;
+    let periodic = grid.period.iter().any(Option::is_some);
     (0..n.div_ceil(ROW_CHUNK))
         .into_par_iter()
         .map(|k| {
@@ -303,7 +303,7 @@ fn build_rows(
                     for &(cy, dy) in &sy[..ky] {
                         for &(cx, dx) in &sx[..kx] {
                             let cell = (cz * grid.n[1] + cy) * grid.n[0] + cx;
-                            let shift = Vec3::new(dx, dy, dz);
+                            let offset = Vec3::new(dx, dy, dz);
                             let items = &cell_items
                                 [cell_start[cell] as usize..cell_start[cell + 1] as usize];
                             for &j in items {
@@ -311,7 +311,9 @@ fn build_rows(
                                 if id[j as usize] <= idi {
                                     continue;
                                 }
-                                let d = xi - (pj.truncate() + shift);
+                                let xj = pj.truncate();
+                                let shift = image(xi - xj, offset);
+                                let d = xi - (xj + shift);
                                 let cut = ri + pj.w + skin;
                                 if d.length_squared() < cut * cut {
                                     row.push((j, shift));

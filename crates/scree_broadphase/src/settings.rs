@@ -57,25 +57,47 @@ impl BroadphaseSettings {
     }
 }
 
-/// Which axes are periodic, and over which interval.
+/// Relative tolerance of the shortest-period check (dimensionless): it absorbs the rounding of
+/// decimal inputs, so that the shortest length an error message shows is accepted as given.
+const PERIOD_TOLERANCE: Real = 1e-9;
+
+/// Which axes are periodic, over which interval, and which config key sets each period.
 ///
-/// `axes[a] = Some((lo, hi))` (m) makes axis `a` (0 = x, 1 = y, 2 = z) periodic with period
-/// `hi - lo`; positions on that axis are wrapped into `[lo, hi)` at every rebuild. `None` leaves
-/// the axis open.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields)]
+/// An axis made periodic over `[lo, hi)` (m) with [`PeriodicBox::with_axis`] has period
+/// `hi - lo`; positions on it are wrapped into `[lo, hi)` at every rebuild. The other axes are
+/// open.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PeriodicBox {
-    /// Per axis: `Some((lo, hi))` in m for a periodic axis, `None` for an open one.
-    pub axes: [Option<(Real, Real)>; 3],
+    /// Per axis (0 = x, 1 = y, 2 = z): `Some((lo, hi))` in m for a periodic axis, `None` for an
+    /// open one.
+    axes: [Option<(Real, Real)>; 3],
+    /// Per axis: the config key that sets the period, named in errors (e.g. `scene.length`).
+    keys: [&'static str; 3],
 }
 
 impl PeriodicBox {
     /// No periodic axis.
-    pub const NONE: PeriodicBox = PeriodicBox { axes: [None; 3] };
+    pub const NONE: PeriodicBox = PeriodicBox {
+        axes: [None; 3],
+        keys: [""; 3],
+    };
+
+    /// This box with axis `axis` (0 = x, 1 = y, 2 = z) periodic over `[lo, hi)` (m); `key` is
+    /// the config key that sets its length, named when [`PeriodicBox::validate`] refuses it.
+    pub const fn with_axis(mut self, axis: usize, lo: Real, hi: Real, key: &'static str) -> Self {
+        self.axes[axis] = Some((lo, hi));
+        self.keys[axis] = key;
+        self
+    }
 
     /// True when at least one axis is periodic.
     pub fn is_periodic(&self) -> bool {
         self.axes.iter().any(Option::is_some)
+    }
+
+    /// Interval `(lo, hi)` of axis `axis` (0 = x, 1 = y, 2 = z), m; `None` for an open axis.
+    pub fn bounds(&self, axis: usize) -> Option<(Real, Real)> {
+        self.axes[axis]
     }
 
     /// Period of axis `axis` (0 = x, 1 = y, 2 = z), m; `None` for an open axis.
@@ -99,16 +121,24 @@ impl PeriodicBox {
         Vec3::from_array(out)
     }
 
-    /// Checks every periodic axis: `lo < hi`, both finite, and the period holds at least 3 cells
-    /// of `cell_size` (m; the broadphase cell is 2 × largest radius + skin). Errors name the key
-    /// `scene.periodic`.
-    pub fn validate(&self, cell_size: Real) -> ConfigResult<()> {
+    /// Shortest period allowed for the pair cut-off `cutoff` (m; 2 × largest radius + skin):
+    /// `2 · cutoff`, m. From there on a particle sees at most one image of another within the
+    /// cut-off, so each pair is listed once, with its minimum image.
+    pub fn shortest_period(cutoff: Real) -> Real {
+        2.0 * cutoff
+    }
+
+    /// Checks every periodic axis: `lo < hi`, both finite, and a period of at least
+    /// [`PeriodicBox::shortest_period`] for the cut-off `cutoff` (m). Errors name the axis's key
+    /// and, for a short period, the shortest length allowed (m).
+    pub fn validate(&self, cutoff: Real) -> ConfigResult<()> {
         for (a, axis) in self.axes.iter().enumerate() {
             let Some((lo, hi)) = *axis else { continue };
             let name = ["x", "y", "z"][a];
+            let key = self.keys[a].to_string();
             if !(lo.is_finite() && hi.is_finite() && hi > lo) {
                 return Err(ConfigError::Invalid {
-                    key: "scene.periodic".to_string(),
+                    key,
                     message: format!(
                         "periodic axis {name} needs finite bounds with lo < hi, got lo = {lo} m, \
                          hi = {hi} m"
@@ -116,19 +146,19 @@ impl PeriodicBox {
                 });
             }
             let length = hi - lo;
-            let cell = cell_size * (1.0 + CELL_MARGIN);
-            let cells = (length / cell).floor();
-            if cells.is_nan() || cells < 3.0 {
-                return Err(ConfigError::Invalid {
-                    key: "scene.periodic".to_string(),
-                    message: format!(
-                        "periodic axis {name} has length {} m, which holds fewer than 3 \
-                         broadphase cells of {} m (2 × largest radius + skin); make the \
-                         periodic length at least {} m or use smaller particles or skin",
-                        short(length),
-                        short(cell_size),
-                        short(3.0 * cell)
+            let shortest = Self::shortest_period(cutoff) * (1.0 - PERIOD_TOLERANCE);
+            if length < shortest {
+                return Err(ConfigError::OutOfRange {
+                    key,
+                    value: length,
+                    allowed: format!(
+                        "value ≥ {} on periodic axis {name}: twice the broadphase cut-off, \
+                         2 × largest radius + skin = {} m; smaller particles or a smaller \
+                         broadphase.skin lower it",
+                        three_figures(shortest, Real::ceil),
+                        three_figures(cutoff, Real::round)
                     ),
+                    unit: "m".to_string(),
                 });
             }
         }
@@ -151,8 +181,9 @@ pub struct BroadphaseConfig {
 impl BroadphaseConfig {
     /// Resolves and checks `settings` against the particles' largest radius `max_radius` (m) and
     /// the periodic box. The skin defaults to [`DEFAULT_SKIN_FRACTION`] × largest diameter and
-    /// must be positive; every periodic axis must hold at least 3 cells of
-    /// [`BroadphaseConfig::cell_size`] (error key `scene.periodic`).
+    /// must be positive; every periodic axis must be at least
+    /// [`PeriodicBox::shortest_period`] of the cut-off [`BroadphaseConfig::cell_size`] long
+    /// (the error names the axis's key, see [`PeriodicBox::validate`]).
     pub fn resolve(
         settings: &BroadphaseSettings,
         periodic: PeriodicBox,
@@ -173,14 +204,25 @@ impl BroadphaseConfig {
         Ok(config)
     }
 
-    /// Smallest cell edge for particles of largest radius `max_radius` (m): `2 · max_radius +
-    /// skin`, m.
+    /// Pair cut-off and smallest cell edge for particles of largest radius `max_radius` (m):
+    /// `2 · max_radius + skin`, m.
     pub fn cell_size(&self, max_radius: Real) -> Real {
         2.0 * max_radius + self.skin
     }
 }
 
-/// `x` rounded to 9 significant digits for messages (`0.24000000000000002` prints `0.24`).
-pub(crate) fn short(x: Real) -> Real {
-    format!("{x:.8e}").parse().unwrap_or(x)
+/// `x` (m, > 0) to 3 significant figures for messages, rounded by `round` (`Real::ceil` for a
+/// lower bound, so that the value shown passes the check), trailing zeros dropped.
+pub(crate) fn three_figures(x: Real, round: fn(Real) -> Real) -> String {
+    if !(x.is_finite() && x > 0.0) {
+        return x.to_string();
+    }
+    let e = x.log10().floor() as i32;
+    let unit = Real::powi(10.0, e - 2);
+    let text = format!("{:.*}", (2 - e).max(0) as usize, round(x / unit) * unit);
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
+    }
 }

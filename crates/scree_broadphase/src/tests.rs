@@ -14,7 +14,7 @@ fn packing(seed: u64, n: usize, size: Vec3, r: Real, periodic: &PeriodicBox) -> 
     let mut p = Particles::default();
     for _ in 0..n {
         let x: [Real; 3] = std::array::from_fn(|a| {
-            let (lo, hi) = if periodic.axes[a].is_some() {
+            let (lo, hi) = if periodic.bounds(a).is_some() {
                 (-0.2, 1.2)
             } else {
                 (0.0, 1.0)
@@ -39,45 +39,15 @@ fn packing(seed: u64, n: usize, size: Vec3, r: Real, periodic: &PeriodicBox) -> 
 }
 
 fn periodic_box(mask: [bool; 3], size: Vec3) -> PeriodicBox {
-    PeriodicBox {
-        axes: std::array::from_fn(|a| mask[a].then_some((0.0, size[a]))),
-    }
-}
-
-/// Per-axis image displacement minimising the separation, as the broadphase computes it.
-fn min_image_shift(xi: Vec3, xj: Vec3, periodic: &PeriodicBox) -> Vec3 {
-    Vec3::from_array(std::array::from_fn(|a| match periodic.period(a) {
-        None => 0.0,
-        Some(l) => [-l, 0.0, l]
-            .into_iter()
-            .min_by(|s, t| {
-                let ds = (xi[a] - (xj[a] + s)).abs();
-                let dt = (xi[a] - (xj[a] + t)).abs();
-                ds.total_cmp(&dt)
-            })
-            .unwrap(),
-    }))
+    (0..3).filter(|&a| mask[a]).fold(PeriodicBox::NONE, |b, a| {
+        b.with_axis(a, 0.0, size[a], "test.size")
+    })
 }
 
 /// Brute force: (smaller id, larger id) → shift for every pair with centre distance below
 /// `r_i + r_j + extra` (minimum image).
 fn brute_force(p: &Particles, extra: Real, periodic: &PeriodicBox) -> BTreeMap<(u32, u32), Vec3> {
-    let mut out = BTreeMap::new();
-    for a in 0..p.len() {
-        for b in 0..p.len() {
-            if p.id[a] >= p.id[b] {
-                continue;
-            }
-            let (xa, xb) = (p.position[a].truncate(), p.position[b].truncate());
-            let shift = min_image_shift(xa, xb, periodic);
-            let d = xa - (xb + shift);
-            let cut = p.position[a].w + p.position[b].w + extra;
-            if d.length_squared() < cut * cut {
-                out.insert((p.id[a], p.id[b]), shift);
-            }
-        }
-    }
-    out
+    scree_testkit::pairs::brute_force_pairs(p, extra, std::array::from_fn(|a| periodic.period(a)))
 }
 
 /// The list as (id_i, id_j) → shift, after checking its structural invariants.
@@ -139,7 +109,7 @@ fn config(skin: Real, sort_every: u32, periodic: PeriodicBox) -> BroadphaseConfi
 fn assert_wrapped(p: &Particles, periodic: &PeriodicBox) {
     for x in &p.position {
         for a in 0..3 {
-            if let Some((lo, hi)) = periodic.axes[a] {
+            if let Some((lo, hi)) = periodic.bounds(a) {
                 assert!(x[a] >= lo && x[a] < hi, "wrapped: {x}");
             }
         }
@@ -170,6 +140,74 @@ fn matches_brute_force_open_and_periodic() {
         if periodic.is_periodic() {
             assert!(list.shift.iter().any(|s| *s != Vec3::ZERO));
         }
+    }
+}
+
+#[test]
+fn matches_brute_force_on_short_periods() {
+    // Radii in [0.01, 0.03) m with one of exactly 0.03 m, skin 0.01 m: cut-off c = 0.07 m, the
+    // shortest period 2c = 0.14 m, which holds 1 cell. Periods of 1, 2 and 3 cells, alone and
+    // together; 1.5c is below the shortest period and refused by the config, yet the rebuild
+    // still lists every pair once with its minimum image.
+    let (r, skin) = (0.02, 0.01);
+    let c = 2.0 * 1.5 * r + skin;
+    let cases: [([Real; 3], [usize; 3]); 7] = [
+        ([2.0 * c, 0.0, 0.0], [1, 7, 7]),
+        ([0.0, 2.0 * c * (1.0 + 1e-9), 0.0], [7, 2, 7]),
+        ([0.0, 0.0, 2.9 * c], [7, 7, 2]),
+        ([3.0 * c * (1.0 + 1e-9), 0.0, 0.0], [3, 7, 7]),
+        ([2.0 * c, 2.5 * c, 3.5 * c], [1, 2, 3]),
+        ([0.0, 2.5 * c, 2.5 * c], [7, 2, 2]),
+        ([0.0, 1.5 * c, 0.0], [7, 1, 7]),
+    ];
+    for (k, (periods, cells)) in cases.into_iter().enumerate() {
+        let size = Vec3::from_array(periods.map(|l| if l > 0.0 { l } else { 0.5 }));
+        let periodic = periodic_box(periods.map(|l| l > 0.0), size);
+        let n = 400;
+        let mut p = packing(40 + k as u64, n, size, r, &periodic);
+        p.position[0].w = 1.5 * r;
+        let cfg = config(skin, 20, periodic);
+        assert_eq!(cfg.cell_size(p.max_radius()), c);
+        let valid = BroadphaseConfig::resolve(
+            &BroadphaseSettings {
+                skin: Some(skin),
+                ..Default::default()
+            },
+            periodic,
+            p.max_radius(),
+        );
+        assert_eq!(valid.is_ok(), k < 6, "case {k}: {valid:?}");
+        let mut list = NeighborList::default();
+        assert!(list.update(&mut p, &cfg));
+        let cell_min = c * (1.0 + crate::settings::CELL_MARGIN);
+        let grid = crate::grid::Grid::new(&p.position, cell_min, &periodic, 8 * n + 64);
+        for a in 0..3 {
+            if periods[a] > 0.0 {
+                assert_eq!(grid.n[a], cells[a], "case {k}: cells {:?}", grid.n);
+            }
+        }
+        assert_wrapped(&p, &periodic);
+        let brute = brute_force(&p, skin, &periodic);
+        let listed = listed(&list, &p);
+        assert!(brute.len() > 500, "case {k}: {} pairs", brute.len());
+        let across = brute.values().filter(|s| **s != Vec3::ZERO).count();
+        assert!(across > 100, "case {k}: {across} pairs across a boundary");
+        assert_eq!(listed, brute, "case {k}: periods {periods:?}");
+        // The same list on one thread.
+        let single = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap()
+            .install(|| {
+                let mut q = p.clone();
+                let mut l = NeighborList::default();
+                l.update(&mut q, &config(skin, 0, periodic));
+                l
+            });
+        assert_eq!(
+            (&single.i, &single.j, &single.shift),
+            (&list.i, &list.j, &list.shift)
+        );
     }
 }
 
@@ -370,7 +408,7 @@ fn stray_particle_does_not_blow_up_the_grid() {
     p.position[17] = Vec4::new(1e12, -3e11, 5.0, 0.02);
     p.position[18] = Vec4::new(Real::INFINITY, 0.1, 0.1, 0.02);
     let cfg = config(0.01, 1, PeriodicBox::NONE);
-    let grid = crate::grid::Grid::new(&p.position, 0.05, &PeriodicBox::NONE, 8 * 500 + 64).unwrap();
+    let grid = crate::grid::Grid::new(&p.position, 0.05, &PeriodicBox::NONE, 8 * 500 + 64);
     assert!(grid.count() <= 8 * 500 + 64);
     let mut list = NeighborList::default();
     list.update(&mut p, &cfg);
@@ -427,31 +465,43 @@ fn settings_and_periodic_checks() {
         ConfigError::OutOfRange { key, .. } => assert_eq!(key, "broadphase.skin"),
         e => panic!("{e}"),
     }
-    // Cell = 2·0.1 + 0.04 = 0.24 m; 3 cells need 0.72 m.
-    let small = PeriodicBox {
-        axes: [None, Some((0.0, 0.7)), None],
-    };
-    let e = BroadphaseConfig::resolve(&s, small, 0.1).unwrap_err();
+    // Cut-off = 2·0.1 + 0.04 = 0.24 m: the period must be at least 0.48 m.
+    let y = |l: Real| PeriodicBox::NONE.with_axis(1, 0.0, l, "scene.size[1]");
+    assert_eq!(PeriodicBox::shortest_period(0.24), 0.48);
+    assert!(BroadphaseConfig::resolve(&s, y(0.48), 0.1).is_ok());
+    let e = BroadphaseConfig::resolve(&s, y(0.479), 0.1).unwrap_err();
     match &e {
-        ConfigError::Invalid { key, message } => {
-            assert_eq!(key, "scene.periodic");
+        ConfigError::OutOfRange {
+            key,
+            value,
+            allowed,
+            unit,
+        } => {
+            assert_eq!(
+                (key.as_str(), *value, unit.as_str()),
+                ("scene.size[1]", 0.479, "m")
+            );
             assert!(
-                message.contains("0.7 m") && message.contains("0.24 m"),
+                allowed.starts_with("value ≥ 0.48 on periodic axis y")
+                    && allowed.contains("0.24 m"),
                 "{e}"
             );
         }
         e => panic!("{e}"),
     }
-    let ok = PeriodicBox {
-        axes: [None, Some((0.0, 0.73)), None],
-    };
-    assert!(BroadphaseConfig::resolve(&s, ok, 0.1).is_ok());
-    let inverted = PeriodicBox {
-        axes: [Some((1.0, 0.0)), None, None],
-    };
-    assert!(BroadphaseConfig::resolve(&s, inverted, 0.1).is_err());
+    let inverted = PeriodicBox::NONE.with_axis(0, 1.0, 0.0, "scene.size[0]");
+    match BroadphaseConfig::resolve(&s, inverted, 0.1).unwrap_err() {
+        ConfigError::Invalid { key, .. } => assert_eq!(key, "scene.size[0]"),
+        e => panic!("{e}"),
+    }
     assert_eq!(
-        ok.wrap(Vec3::new(5.0, -0.1, 2.0)),
+        y(0.73).wrap(Vec3::new(5.0, -0.1, 2.0)),
         Vec3::new(5.0, 0.73 - 0.1, 2.0)
     );
+    // Lower bounds round up, so the length shown is accepted; float noise does not bump them.
+    let shown = |x: Real| crate::settings::three_figures(x, Real::ceil);
+    assert_eq!(shown(0.016_800_000_000_000_002 * (1.0 - 1e-9)), "0.0168");
+    assert_eq!(shown(0.016_83), "0.0169");
+    assert_eq!(shown(0.09995), "0.1");
+    assert_eq!(crate::settings::three_figures(1234.5, Real::round), "1230");
 }

@@ -112,10 +112,11 @@ impl Scene for SettlingBox {
         }
         let periodic = self.periodic_axes()?;
         let mut walls = Vec::new();
-        let mut axes = [None; 3];
+        let mut periodic_box = PeriodicBox::NONE;
         for (k, name) in ["x", "y", "z"].iter().enumerate() {
             if periodic[k] {
-                axes[k] = Some((0.0, self.size[k]));
+                let key = ["scene.size[0]", "scene.size[1]", "scene.size[2]"][k];
+                periodic_box = periodic_box.with_axis(k, 0.0, self.size[k], key);
                 continue;
             }
             let normal = Vec3::AXES[k];
@@ -134,7 +135,7 @@ impl Scene for SettlingBox {
             particles,
             walls,
             gravity: Vec3::from(self.gravity),
-            periodic: PeriodicBox { axes },
+            periodic: periodic_box,
         })
     }
 

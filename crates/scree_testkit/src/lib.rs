@@ -1,9 +1,9 @@
 //! Independent reference solutions for scree's physics tests.
 //!
 //! This crate is the *independent* side of every engine-versus-theory comparison: it depends on
-//! [`scree_core`] only for the scalar alias [`Real`] (f64) and never on an engine or contact-law
-//! crate, so a bug in a law cannot leak into the number it is checked against. Everything is in
-//! SI units (m, kg, s, N, Pa). The formulas and the reference numbers the tests reproduce are
+//! [`scree_core`] only for its scalar, vector and particle-storage types and never on an engine
+//! or contact-law crate, so a bug in a law cannot leak into the number it is checked against.
+//! Everything is in SI units (m, kg, s, N, Pa). The formulas and the reference numbers the tests reproduce are
 //! those of `shared/reference-verification.md` (§1.1–§1.3, §3, §7, §8).
 //!
 //! - [`elastic`]: effective pair properties (E*, G*, R*, m*) and sphere mass.
@@ -17,11 +17,13 @@
 //!   tangential stiffness, the monotonic loading curve.
 //! - [`chung_ooi`]: materials of the Chung & Ooi (2011) benchmark tests 1, 2 and 4, rigid-body
 //!   sliding formulas for oblique impact, and the rolling-friction deceleration.
+//! - [`pairs`]: brute-force minimum-image neighbour pairs, the reference of the cell list.
 
 pub mod chung_ooi;
 pub mod elastic;
 pub mod hertz;
 pub mod mindlin;
+pub mod pairs;
 pub mod restitution;
 pub mod timestep;
 

@@ -298,9 +298,12 @@ impl Scene for DrumScene {
         let particles = fill::fill(self, config)?;
         let periodic = match self.axial {
             AxialEnds::Walls => PeriodicBox::NONE,
-            AxialEnds::Periodic => PeriodicBox {
-                axes: [None, None, Some((-0.5 * self.length, 0.5 * self.length))],
-            },
+            AxialEnds::Periodic => PeriodicBox::NONE.with_axis(
+                2,
+                -0.5 * self.length,
+                0.5 * self.length,
+                "scene.length",
+            ),
         };
         Ok(SceneSetup {
             particles,
