@@ -2,13 +2,17 @@
 //! and a seeded small drum in the rolling regime checked against what steady rolling flow must
 //! satisfy — a stationary surface, no cataracting, particles inside the drum, the downslope flux
 //! of the flowing layer balanced by the rigid rotation of the bed, and the passive bed turning
-//! with the drum — plus the clear error of each bad drum config.
+//! with the drum — plus the paper's 7 mm drum on a periodic axis of two broadphase cells, and the
+//! clear error of each bad drum config.
 
+use std::collections::BTreeMap;
 use std::sync::OnceLock;
 
 use scree_broadphase::{BroadphaseConfig, NeighborList, PeriodicBox};
-use scree_core::{ConfigError, Real};
+use scree_core::{ConfigError, Particles, Real, Vec3};
+use scree_engine::Simulation;
 use scree_scenes::{DrumScene, DrumSummary, RunOptions};
+use scree_testkit::pairs::brute_force_pairs;
 use scree_tests::{config_file, rel, scene};
 
 fn drum(config: &scree_config::SceneConfig) -> &DrumScene {
@@ -300,4 +304,120 @@ fn bad_drum_configs_name_key_value_range_and_unit() {
         ),
         Err(ConfigError::OutOfRange { .. })
     ));
+}
+
+/// The pairs of `list` as (smaller id, larger id) → image shift (m), checked to be oriented by
+/// id and listed once each.
+fn pairs_by_id(list: &NeighborList, p: &Particles) -> BTreeMap<(u32, u32), Vec3> {
+    let pairs: BTreeMap<_, _> = (0..list.len())
+        .map(|k| {
+            let (a, b) = (p.id[list.i[k] as usize], p.id[list.j[k] as usize]);
+            assert!(a < b, "pair {k} not oriented by id");
+            ((a, b), list.shift_of(k))
+        })
+        .collect();
+    assert_eq!(pairs.len(), list.len(), "a pair listed twice");
+    pairs
+}
+
+#[test]
+fn the_7mm_drum_settles_on_a_periodic_axis_of_two_cells() {
+    // Qi et al.'s 7 mm case: 543 spheres in a 150 x 24 mm drum. The cut-off 2 x 3.5 mm + skin
+    // 1.4 mm = 8.4 mm puts 2 broadphase cells along the 24 mm period, where cell +1 and cell -1
+    // are the same cell. A dt of 4e-5 s (about 20 steps per collision instead of the paper's
+    // 2000) keeps the 0.5 s of settling from the fill cheap.
+    let config = scene(
+        &config_file("paper/d7mm.toml"),
+        &["scene.axial=\"periodic\"", "time.dt=4e-5"],
+    );
+    let mut sim = Simulation::new(&config).expect("a periodic 7 mm drum");
+    let bp = *sim.world.resource::<BroadphaseConfig>();
+    let (r_max, d) = (sim.particles().max_radius(), 0.007);
+    assert_eq!((0.024 / bp.cell_size(r_max)).floor(), 2.0);
+    assert_eq!(bp.periodic.period(2), Some(0.024));
+    let period = [None, None, Some(0.024)];
+    sim.run((config.run.settle_time / config.time.dt.expect("dt given")).round() as u64);
+    let p = sim.particles().clone();
+    assert_eq!(p.len(), 543);
+
+    // The list in use holds every touching pair, once, with its minimum-image shift.
+    let listed = pairs_by_id(sim.world.resource::<NeighborList>(), &p);
+    let touching = brute_force_pairs(&p, 0.0, period);
+    for (ids, shift) in &touching {
+        assert_eq!(listed.get(ids), Some(shift), "touching pair {ids:?}");
+    }
+    // A fresh rebuild of the settled bed equals the brute-force minimum-image list.
+    let mut q = p.clone();
+    let mut list = NeighborList::default();
+    list.rebuild(&mut q, &bp);
+    let brute = brute_force_pairs(&q, bp.skin, period);
+    assert_eq!(pairs_by_id(&list, &q), brute);
+    let across = brute.values().filter(|s| s.z != 0.0).count();
+    assert!(across > 100, "{across} of {} pairs across z", brute.len());
+
+    // The boundary carries the bed like any plane across the drum: no overlap beyond 1 % of d
+    // anywhere, and as many contacts cross it as cross a plane z = const on average, which is
+    // the sum of |Δz| / L over the contacts (Δz by minimum image).
+    let x = |id: u32| p.position[p.slot_of_id()[id as usize] as usize];
+    let (mut max_across, mut max_inside, mut n_across, mut mean_crossing) = (0.0, 0.0, 0, 0.0);
+    for (&(a, b), shift) in &touching {
+        let (xa, xb) = (x(a), x(b));
+        let sep = xa.truncate() - (xb.truncate() + *shift);
+        let o = (xa.w + xb.w - sep.length()) / d;
+        mean_crossing += sep.z.abs() / 0.024;
+        if shift.z != 0.0 {
+            max_across = o.max(max_across);
+            n_across += 1;
+        } else {
+            max_inside = o.max(max_inside);
+        }
+    }
+    assert!(
+        max_across < 0.01 && max_inside < 0.01,
+        "largest overlap / d: {max_across} across, {max_inside} inside"
+    );
+    let crossing = n_across as Real / mean_crossing;
+    assert!(
+        (0.7..1.4).contains(&crossing),
+        "{n_across} contacts across the boundary, {mean_crossing} across a mean plane"
+    );
+    // Every sphere inside the shell.
+    let r = 0.075;
+    assert!(
+        p.position
+            .iter()
+            .all(|x| x.x.hypot(x.y) + x.w < r + 0.01 * d)
+    );
+}
+
+#[test]
+fn a_periodic_drum_shorter_than_twice_the_cutoff_is_refused() {
+    // 4 mm spheres, default skin 0.8 mm: cut-off 4.8 mm, shortest period 9.6 mm (one cell).
+    let build = |length: &str| {
+        let config = scene(
+            &config_file("drum/small.toml"),
+            &[
+                "scene.axial=\"periodic\"",
+                &format!("scene.length={length}"),
+            ],
+        );
+        Simulation::new(&config).map(|mut sim| sim.run(10))
+    };
+    assert!(build("0.0096").is_ok(), "the shortest period runs");
+    let e = build("0.0095").expect_err("below twice the cut-off");
+    assert!(
+        matches!(&e, ConfigError::OutOfRange { key, .. } if key == "scene.length"),
+        "{e:?}"
+    );
+    let text = e.to_string();
+    for part in [
+        "scene.length",
+        "0.0095",
+        "value ≥ 0.0096",
+        "axis z",
+        "0.0048 m",
+        "(m)",
+    ] {
+        assert!(text.contains(part), "`{text}` lacks `{part}`");
+    }
 }
