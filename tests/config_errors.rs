@@ -1,7 +1,8 @@
 //! Config errors tell the user what to change (scree_config's contract): an unknown contact model
 //! lists the registered ones and suggests the closest; an out-of-range value names the key, the
 //! value, the allowed range and the unit; an unknown key is rejected by name, in every table;
-//! and `--set` overrides are checked exactly like the file.
+//! `--set` overrides are checked exactly like the file; and a periodic axis shorter than twice the
+//! pair cut-off names the key of its length and the shortest length allowed.
 
 use scree_config::SceneConfig;
 use scree_core::{ConfigError, Real};
@@ -259,5 +260,30 @@ fn overrides_are_checked_like_the_file() {
         config.to_toml().contains("poisson_ratio = 0.3"),
         "{}",
         config.to_toml()
+    );
+}
+
+#[test]
+fn a_periodic_box_axis_shorter_than_twice_the_cutoff_names_its_size_key() {
+    // 3 mm spheres, default skin 0.6 mm: cut-off 3.6 mm, shortest period 7.2 mm.
+    let build = |x: &str| {
+        let config = scree_tests::scene(
+            &config_file("box/settling_10k.toml"),
+            &[
+                &format!("scene.size=[{x}, 0.12, 0.066]"),
+                "scene.periodic=[\"x\"]",
+                "scene.particles=100",
+            ],
+        );
+        scree_engine::Simulation::new(&config).map(|_| ())
+    };
+    assert!(build("0.0072").is_ok(), "the shortest period is accepted");
+    let e = build("0.007").expect_err("below twice the cut-off");
+    assert_out_of_range(
+        &e,
+        "scene.size[0]",
+        0.007,
+        "value ≥ 0.0072 on periodic axis x",
+        "m",
     );
 }
