@@ -6,7 +6,9 @@
 //! [`BroadphaseConfig::sort_every`] rebuilds for memory locality, particles are binned into
 //! cells of at least `2 · max radius + skin` (the cell count is capped at `8 N + 64` by
 //! enlarging cells, so a stray particle cannot blow up memory), and each particle's partners are
-//! gathered from the 27 surrounding cells in parallel with rayon. The list is a half list whose
+//! gathered from the 27 surrounding cells in parallel with rayon (fewer on a periodic axis of one
+//! or two cells, whose cells are each visited once and whose image shifts are taken by minimum
+//! image; a period must be at least twice the cut-off, see [`PeriodicBox::validate`]). The list is a half list whose
 //! pairs are oriented by stable id, sorted by slot, and bitwise identical whatever the number of
 //! rayon threads. A transposed index, per-pair periodic image shifts and a map to the pairs of
 //! the previous list let the contact crates scatter forces and carry contact history across
