@@ -19,7 +19,10 @@ use scree_tests::{config_file, scene};
 /// The small drum, re-sorting every 2 rebuilds so that re-sorts happen within a few hundred
 /// steps.
 fn config() -> SceneConfig {
-    scene(&config_file("drum/small.toml"), &["broadphase.sort_every=2"])
+    scene(
+        &config_file("drum/small.toml"),
+        &["broadphase.sort_every=2"],
+    )
 }
 
 /// The drum turning at full speed from the start, as a run's shell and plates turn.
@@ -27,7 +30,12 @@ fn turning_drum(config: &SceneConfig) -> Simulation {
     let mut sim = Simulation::new(config).unwrap();
     let drum = config.scene.as_any().downcast_ref::<DrumScene>().unwrap();
     let omega = drum.omega_z();
-    for w in sim.world.resource_mut::<scree_walls::Walls>().walls.iter_mut() {
+    for w in sim
+        .world
+        .resource_mut::<scree_walls::Walls>()
+        .walls
+        .iter_mut()
+    {
         w.motion.angular_velocity = scree_core::Vec3::new(0.0, 0.0, omega);
     }
     sim
@@ -57,12 +65,24 @@ fn contacts(sim: &Simulation, config: &SceneConfig) -> (usize, usize) {
     let list = sim.world.resource::<NeighborList>();
     let pairs = (0..list.len())
         .filter(|&k| {
-            let (a, b) = (p.position[list.i[k] as usize], p.position[list.j[k] as usize]);
+            let (a, b) = (
+                p.position[list.i[k] as usize],
+                p.position[list.j[k] as usize],
+            );
             (a.truncate() - b.truncate()).length() < a.w + b.w
         })
         .count();
-    let r = config.scene.as_any().downcast_ref::<DrumScene>().unwrap().radius();
-    let shell = p.position.iter().filter(|x| x.x.hypot(x.y) + x.w > r).count();
+    let r = config
+        .scene
+        .as_any()
+        .downcast_ref::<DrumScene>()
+        .unwrap()
+        .radius();
+    let shell = p
+        .position
+        .iter()
+        .filter(|x| x.x.hypot(x.y) + x.w > r)
+        .count();
     (pairs, shell)
 }
 
@@ -84,17 +104,30 @@ fn resort_steps(config: &SceneConfig, steps: u64) -> Vec<u64> {
 
 /// The state after `first` steps, a checkpoint and `second` more steps, and after
 /// `first + second` steps straight.
-fn split_and_straight(config: &SceneConfig, first: u64, second: u64) -> [Vec<(String, Vec<u8>)>; 2] {
+fn split_and_straight(
+    config: &SceneConfig,
+    first: u64,
+    second: u64,
+) -> [Vec<(String, Vec<u8>)>; 2] {
     let mut straight = turning_drum(config);
     straight.run(first + second);
     let mut before = turning_drum(config);
     before.run(first);
     let (pairs, shell) = contacts(&before, config);
-    assert!(pairs > 100 && shell > 10, "few contacts at the checkpoint: {pairs} pairs, {shell} at the shell");
+    assert!(
+        pairs > 100 && shell > 10,
+        "few contacts at the checkpoint: {pairs} pairs, {shell} at the shell"
+    );
     let mut after = resumed(&before, config);
-    assert_eq!(capture_state(&after.world).unwrap(), capture_state(&before.world).unwrap());
+    assert_eq!(
+        capture_state(&after.world).unwrap(),
+        capture_state(&before.world).unwrap()
+    );
     after.run(second);
-    [capture_state(&after.world).unwrap(), capture_state(&straight.world).unwrap()]
+    [
+        capture_state(&after.world).unwrap(),
+        capture_state(&straight.world).unwrap(),
+    ]
 }
 
 #[test]
@@ -104,11 +137,24 @@ fn a_resumed_drum_is_bitwise_the_uninterrupted_one_on_1_and_2_threads() {
     for threads in [1, 2] {
         let [resumed, straight] = in_pool(threads, || split_and_straight(&config, 6000, 3000));
         let names: Vec<&str> = straight.iter().map(|(n, _)| n.as_str()).collect();
-        for part in ["particles", "broadphase.neighbor_list", "contact.pair_history", "contact.wall_history", "walls", "drum.progress"] {
-            assert!(names.contains(&part), "{part} is not in the state: {names:?}");
+        for part in [
+            "particles",
+            "broadphase.neighbor_list",
+            "contact.pair_history",
+            "contact.wall_history",
+            "walls",
+            "drum.progress",
+        ] {
+            assert!(
+                names.contains(&part),
+                "{part} is not in the state: {names:?}"
+            );
         }
         for ((name, a), (_, b)) in resumed.iter().zip(&straight) {
-            assert!(a == b, "{threads} threads: `{name}` differs after the restart");
+            assert!(
+                a == b,
+                "{threads} threads: `{name}` differs after the restart"
+            );
         }
         match &one {
             None => one = Some(straight),
@@ -122,11 +168,18 @@ fn a_checkpoint_just_before_a_resort_resumes_bitwise() {
     let config = config();
     let resorts = resort_steps(&config, 8000);
     // The first re-sort is the first rebuild's; take one of a settling bed with contacts.
-    let k = *resorts.iter().find(|&&k| k > 3000).expect("a re-sort after step 3000");
+    let k = *resorts
+        .iter()
+        .find(|&&k| k > 3000)
+        .expect("a re-sort after step 3000");
     for threads in [1, 2] {
         let [resumed, straight] = in_pool(threads, || split_and_straight(&config, k - 1, 500));
         for ((name, a), (_, b)) in resumed.iter().zip(&straight) {
-            assert!(a == b, "{threads} threads, checkpoint at step {}: `{name}` differs", k - 1);
+            assert!(
+                a == b,
+                "{threads} threads, checkpoint at step {}: `{name}` differs",
+                k - 1
+            );
         }
     }
 }

@@ -8,7 +8,6 @@ use scree_core::{Real, write_atomic};
 
 use crate::{CentreLineProfile, DrumMetrics, FieldGrid};
 
-
 /// Writes the cells of `field` that hold particles (count > 0) as CSV with the header
 /// `x,y,u,v,speed,count,solid_fraction,x_over_r,y_over_r,u_over_wr,v_over_wr`: cell centre (m),
 /// mean velocity and speed (m/s), mean particles per snapshot, solid fraction, the centre over

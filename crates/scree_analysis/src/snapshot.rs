@@ -9,7 +9,6 @@ use vtkio::model::{
     Attribute, Attributes, ByteOrder, DataSet, PolyDataPiece, Version, VertexNumbers, Vtk,
 };
 
-
 /// Writes `particles` to `path` (a `.vtp` file), atomically: the file appears whole or not at all.
 pub fn write_particles_vtp(path: impl AsRef<Path>, particles: &Particles) -> io::Result<()> {
     let path = path.as_ref();

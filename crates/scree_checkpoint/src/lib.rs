@@ -104,7 +104,8 @@ pub enum CheckpointError {
 impl Checkpoint {
     /// The file's bytes (see the crate documentation for the layout).
     pub fn to_bytes(&self) -> Vec<u8> {
-        let body = postcard::to_stdvec(self).expect("checkpoints encode: every field is plain data");
+        let body =
+            postcard::to_stdvec(self).expect("checkpoints encode: every field is plain data");
         let mut bytes = Vec::with_capacity(HEADER + body.len() + 4);
         bytes.extend_from_slice(MAGIC);
         bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
@@ -207,7 +208,10 @@ impl Checkpoint {
 
 /// Where [`Checkpoint::write`] keeps the checkpoint it replaces: `<path>.prev`.
 pub fn previous_path(path: &Path) -> PathBuf {
-    let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    let mut name = path
+        .file_name()
+        .map(|n| n.to_os_string())
+        .unwrap_or_default();
     name.push(".prev");
     path.with_file_name(name)
 }
@@ -267,12 +271,17 @@ mod tests {
         let path = Path::new("run/checkpoint");
         let good = sample(5).to_bytes();
         let message = |bytes: &[u8]| Checkpoint::from_bytes(bytes, path).unwrap_err().to_string();
-        assert!(message(b"PK\x03\x04 a zip file").contains("run/checkpoint is not a scree checkpoint"));
+        assert!(
+            message(b"PK\x03\x04 a zip file").contains("run/checkpoint is not a scree checkpoint")
+        );
         let mut other_version = good.clone();
         other_version[8] = 9;
         assert!(message(&other_version).contains("format version 9; this scree reads version 1"));
         let m = message(&good[..good.len() - 10]);
-        assert!(m.contains("truncated") && m.contains(&format!("{}", good.len())), "{m}");
+        assert!(
+            m.contains("truncated") && m.contains(&format!("{}", good.len())),
+            "{m}"
+        );
         assert!(message(&good[..10]).contains("truncated"));
         let mut flipped = good.clone();
         flipped[HEADER + 7] ^= 0x10;

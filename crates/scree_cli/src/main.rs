@@ -14,10 +14,10 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicUsize;
 
 use clap::{Args, Parser, Subcommand};
+use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
 use scree_core::ConfigError;
 use scree_engine::RunError;
-use scree_checkpoint::Checkpoint;
 use scree_scenes::{DrumOutcome, DrumPhase, RunOptions};
 
 /// scree: discrete element simulation of granular flow.
@@ -50,7 +50,6 @@ impl SceneArgs {
         }
         Ok(config)
     }
-
 }
 
 /// The file name of `path` without extension, naming outputs.
@@ -66,7 +65,12 @@ struct SceneOrCheckpoint {
     #[arg(required_unless_present = "checkpoint")]
     file: Option<PathBuf>,
     /// A checkpoint file, or a run's output folder holding one.
-    #[arg(long = "from", visible_alias = "resume", value_name = "CHECKPOINT", conflicts_with = "file")]
+    #[arg(
+        long = "from",
+        visible_alias = "resume",
+        value_name = "CHECKPOINT",
+        conflicts_with = "file"
+    )]
     checkpoint: Option<PathBuf>,
     /// Override a config key: `--set key.path=value` (repeatable). With a checkpoint, only the
     /// keys the command lets change there.
@@ -85,7 +89,8 @@ impl SceneOrCheckpoint {
         match (&self.file, &self.checkpoint) {
             (_, Some(path)) => {
                 let (checkpoint, file) = scree_engine::read_checkpoint(path)?;
-                let config = scree_engine::checkpoint_config(&checkpoint, &self.set, allowed, purpose)?;
+                let config =
+                    scree_engine::checkpoint_config(&checkpoint, &self.set, allowed, purpose)?;
                 tracing::info!(
                     "{} holds step {} (t = {:.6} s; {})",
                     file.display(),
@@ -186,7 +191,9 @@ fn parse_phase(name: &str) -> Result<DrumPhase, String> {
     [DrumPhase::Settle, DrumPhase::SpinUp, DrumPhase::Approach]
         .into_iter()
         .find(|p| p.name() == name)
-        .ok_or_else(|| format!("`{name}` is not a phase to stop after: settle, spin-up or approach"))
+        .ok_or_else(|| {
+            format!("`{name}` is not a phase to stop after: settle, spin-up or approach")
+        })
 }
 
 /// A flag that SIGINT and SIGTERM set to their signal number, so that a run stops at the end of
@@ -211,7 +218,9 @@ fn run(cli: Cli) -> Result<(), RunError> {
             let (config, checkpoint) = scene.load(&["output."], "a resumed run")?;
             let out_dir = match (out, &checkpoint, &scene.file) {
                 (Some(dir), _, _) => dir,
-                (None, Some((_, file)), _) => file.parent().map_or(PathBuf::from("."), Path::to_path_buf),
+                (None, Some((_, file)), _) => {
+                    file.parent().map_or(PathBuf::from("."), Path::to_path_buf)
+                }
                 (None, None, Some(file)) => PathBuf::from("out").join(stem(file)),
                 (None, None, None) => PathBuf::from("out").join("scene"),
             };

@@ -20,11 +20,11 @@ mod particles;
 mod schedule;
 pub mod state;
 
+pub use atomic_file::{write_atomic, write_atomic_with};
 pub use clock::{Gravity, SimClock};
 pub use error::{ConfigError, ConfigResult};
 pub use loads::Loads;
 pub use particles::{ParticleInit, Particles, gather};
-pub use atomic_file::{write_atomic, write_atomic_with};
 pub use schedule::{ScheduleManifest, SetTimes, StepSchedule, StepSystems, short_type_name};
 pub use state::{StateError, capture_state, register_state, restore_state};
 

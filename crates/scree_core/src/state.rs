@@ -60,10 +60,12 @@ pub enum StateError {
 }
 
 fn save_resource<R: Resource + Serialize>(world: &World) -> Result<Vec<u8>, StateError> {
-    let resource = world.get_resource::<R>().ok_or_else(|| StateError::Encoding {
-        part: std::any::type_name::<R>().into(),
-        message: "the resource is not in the world".into(),
-    })?;
+    let resource = world
+        .get_resource::<R>()
+        .ok_or_else(|| StateError::Encoding {
+            part: std::any::type_name::<R>().into(),
+            message: "the resource is not in the world".into(),
+        })?;
     rmp_serde::to_vec(resource).map_err(|e| StateError::Encoding {
         part: std::any::type_name::<R>().into(),
         message: e.to_string(),

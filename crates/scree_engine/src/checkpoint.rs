@@ -24,7 +24,11 @@ pub const CHECKPOINT_FILE: &str = "checkpoint";
 impl Simulation {
     /// The checkpoint of the current state (made from `config`), with `progress` describing the
     /// run's progress in words. Reads the state only: writing a checkpoint never changes a run.
-    pub fn checkpoint(&self, config: &SceneConfig, progress: String) -> Result<Checkpoint, RunError> {
+    pub fn checkpoint(
+        &self,
+        config: &SceneConfig,
+        progress: String,
+    ) -> Result<Checkpoint, RunError> {
         let clock = self.clock();
         Ok(Checkpoint {
             scree_version: env!("CARGO_PKG_VERSION").into(),
@@ -38,7 +42,10 @@ impl Simulation {
 
     /// Builds the simulation of `config` (which must be the checkpoint's config, see
     /// [`checkpoint_config`]) and replaces its state by the checkpoint's.
-    pub fn from_checkpoint(config: &SceneConfig, checkpoint: &Checkpoint) -> Result<Self, RunError> {
+    pub fn from_checkpoint(
+        config: &SceneConfig,
+        checkpoint: &Checkpoint,
+    ) -> Result<Self, RunError> {
         let mut sim = Simulation::new(config)?;
         restore_state(&mut sim.world, &checkpoint.parts).map_err(|e| {
             RunError::Output(format!("the checkpoint does not fit its own config: {e}"))
@@ -58,9 +65,13 @@ pub fn checkpoint_config(
 ) -> ConfigResult<SceneConfig> {
     for o in overrides {
         let key = o.split_once('=').map_or(o.as_str(), |(k, _)| k).trim();
-        let permitted = allowed
-            .iter()
-            .any(|a| if a.ends_with('.') { key.starts_with(a) } else { key == *a });
+        let permitted = allowed.iter().any(|a| {
+            if a.ends_with('.') {
+                key.starts_with(a)
+            } else {
+                key == *a
+            }
+        });
         if !permitted {
             return Err(ConfigError::Invalid {
                 key: key.to_string(),
@@ -68,7 +79,11 @@ pub fn checkpoint_config(
                     "{purpose} keeps the config stored in its checkpoint; `--set` may change only {}",
                     allowed
                         .iter()
-                        .map(|a| if a.ends_with('.') { format!("{a}*") } else { a.to_string() })
+                        .map(|a| if a.ends_with('.') {
+                            format!("{a}*")
+                        } else {
+                            a.to_string()
+                        })
                         .collect::<Vec<_>>()
                         .join(", ")
                 ),
@@ -145,7 +160,13 @@ impl RunControl {
     pub fn stop_requested(&self) -> Option<(usize, &'static str)> {
         match self.stop.load(Ordering::Relaxed) {
             0 => None,
-            n => Some((n, STOP_SIGNALS.iter().find(|s| s.0 == n).map_or("signal", |s| s.1))),
+            n => Some((
+                n,
+                STOP_SIGNALS
+                    .iter()
+                    .find(|s| s.0 == n)
+                    .map_or("signal", |s| s.1),
+            )),
         }
     }
 

@@ -381,8 +381,11 @@ impl<'a> DrumRun<'a> {
         checkpoint: &Checkpoint,
         progress: bool,
     ) -> Result<Self, RunError> {
-        let mut run =
-            Self::with_simulation(config, Simulation::from_checkpoint(config, checkpoint)?, progress)?;
+        let mut run = Self::with_simulation(
+            config,
+            Simulation::from_checkpoint(config, checkpoint)?,
+            progress,
+        )?;
         if run.progress().phase > DrumPhase::SpinUp {
             run.sim.set_sample_interval(run.steps_per_snapshot());
         }
@@ -689,7 +692,9 @@ impl<'a> DrumRun<'a> {
         let progress = self.progress();
         let missing = |what: &str| RunError::Output(format!("the run has no {what} yet"));
         let settled = progress.settled.ok_or_else(|| missing("settled bed"))?;
-        let window_start = progress.window_start.ok_or_else(|| missing("sampling window"))?;
+        let window_start = progress
+            .window_start
+            .ok_or_else(|| missing("sampling window"))?;
         let sampler = self.sim.world.resource::<DrumSampler>();
         let steady_state = SteadyState::assess(&sampler.series, window_start, drum.period());
         let clock = self.sim.clock();
@@ -704,8 +709,7 @@ impl<'a> DrumRun<'a> {
             flowing_layer_thickness_m: m.flowing_layer_thickness_m,
             flowing_layer_thickness_over_d: m.flowing_layer_thickness_diameters,
             max_surface_velocity_m_s: m.max_surface_velocity_m_s,
-            surface_velocity_over_wall_speed: m.max_surface_velocity_m_s
-                / (omega * drum.radius()),
+            surface_velocity_over_wall_speed: m.max_surface_velocity_m_s / (omega * drum.radius()),
             froude_number: drum.froude_number(),
             rotation_rad_s: omega,
             particles,
@@ -830,7 +834,13 @@ fn drive(mut run: DrumRun, options: &RunOptions) -> Result<DrumOutcome, RunError
         Ok(None) => Ok(DrumOutcome::Stopped(last)),
         Ok(Some((summary, analysis))) => {
             let sampler = run.sim.world.resource::<DrumSampler>();
-            write_outputs(&options.out_dir, &summary, &analysis, &sampler.field, run.drum)?;
+            write_outputs(
+                &options.out_dir,
+                &summary,
+                &analysis,
+                &sampler.field,
+                run.drum,
+            )?;
             Ok(DrumOutcome::Finished(Box::new(summary)))
         }
         Err(e @ RunError::Interrupted { .. }) => {

@@ -1,0 +1,285 @@
+//! `scree run` as a user drives it: a run stopped by SIGTERM in its sampling window and resumed
+//! writes the same metrics as an uninterrupted run; a process killed while writing a checkpoint
+//! leaves the previous one readable; damaged checkpoints, physics overrides on a resumed run and
+//! an output folder that cannot be written are refused with a clear error before any step;
+//! `scree bench --from` times a saved state at another time step.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+use scree_checkpoint::Checkpoint;
+
+/// The small drum of `configs/drum/small.toml` with short phases (about 7 s on one core).
+const SHORT_PHASES: [&str; 4] = [
+    "run.settle_time=0.15",
+    "run.spin_up_revolutions=0.25",
+    "run.revolutions=0.25",
+    "run.sample_revolutions=0.75",
+];
+
+fn small_drum() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/drum/small.toml")
+}
+
+fn scree() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_scree"));
+    c.env("RUST_LOG", "info")
+        .env_remove("SCREE_CHECKPOINT_ABORT_AFTER_BYTES");
+    c
+}
+
+fn fresh_dir(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// `scree run` of the short small drum into `dir`, with `extra` arguments.
+fn run_args(dir: &Path, extra: &[&str]) -> Command {
+    let mut c = scree();
+    c.arg("run")
+        .arg(small_drum())
+        .arg("--quiet")
+        .arg("--out")
+        .arg(dir);
+    for s in SHORT_PHASES {
+        c.args(["--set", s]);
+    }
+    c.args(extra);
+    c
+}
+
+fn output(mut c: Command) -> Output {
+    c.output().expect("scree starts")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The metrics of a `summary.json` (everything but wall-clock figures).
+fn metrics(dir: &Path) -> serde_json::Map<String, serde_json::Value> {
+    let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json");
+    let mut m: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text).unwrap();
+    for timing in ["wall_time_s", "particle_steps_per_s"] {
+        assert!(m.remove(timing).is_some(), "{timing} missing");
+    }
+    m
+}
+
+#[test]
+fn a_run_stopped_by_sigterm_while_sampling_resumes_to_the_same_metrics() {
+    let straight_dir = fresh_dir("straight");
+    let reference = std::thread::spawn({
+        let dir = straight_dir.clone();
+        move || output(run_args(&dir, &[]))
+    });
+
+    let dir = fresh_dir("interrupted");
+    let mut child = run_args(&dir, &[])
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("scree starts");
+    let mut log = String::new();
+    for line in BufReader::new(child.stderr.take().unwrap()).lines() {
+        let line = line.unwrap();
+        log.push_str(&line);
+        log.push('\n');
+        if line.contains("(sampling, step 0 of") {
+            // A checkpoint at the opening of the window: the run is now sampling.
+            std::thread::sleep(std::time::Duration::from_millis(800));
+            let pid = child.id().to_string();
+            let killed = Command::new("kill").args(["-TERM", &pid]).status().unwrap();
+            assert!(killed.success());
+        }
+    }
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(128 + 15), "{log}");
+    assert!(
+        log.contains("stopped by SIGTERM") && log.contains("resume with `scree run --resume"),
+        "{log}"
+    );
+    let saved = Checkpoint::read(&dir.join("checkpoint")).unwrap();
+    assert!(
+        saved.progress.starts_with("sampling, step "),
+        "{}",
+        saved.progress
+    );
+    assert!(
+        !saved.progress.starts_with("sampling, step 0 "),
+        "{}",
+        saved.progress
+    );
+    assert!(!dir.join("summary.json").exists());
+
+    let mut resume = scree();
+    resume.arg("run").arg("--resume").arg(&dir).arg("--quiet");
+    let resumed = output(resume);
+    assert!(resumed.status.success(), "{}", stderr(&resumed));
+
+    let reference = reference.join().unwrap();
+    assert!(reference.status.success(), "{}", stderr(&reference));
+    let (a, b) = (metrics(&straight_dir), metrics(&dir));
+    for (key, value) in &a {
+        assert_eq!(Some(value), b.get(key), "`{key}` differs after the restart");
+    }
+    assert_eq!(a.len(), b.len());
+}
+
+#[test]
+fn a_process_killed_while_writing_a_checkpoint_leaves_the_previous_one() {
+    let dir = fresh_dir("killed_writer");
+    let settled = output(run_args(&dir, &["--stop-after", "settle"]));
+    assert!(settled.status.success(), "{}", stderr(&settled));
+    let file = dir.join("checkpoint");
+    let before = Checkpoint::read(&file).unwrap();
+    let size = std::fs::metadata(&file).unwrap().len();
+    for abort_after in [0, 20, size / 2, size - 1] {
+        let mut c = scree();
+        c.args(["run", "--quiet", "--stop-after", "spin-up", "--resume"])
+            .arg(&dir)
+            .env(
+                "SCREE_CHECKPOINT_ABORT_AFTER_BYTES",
+                abort_after.to_string(),
+            );
+        let killed = output(c);
+        assert_eq!(
+            killed.status.code(),
+            None,
+            "aborted after {abort_after} bytes"
+        );
+        assert_eq!(
+            Checkpoint::read(&file).unwrap(),
+            before,
+            "after {abort_after} bytes"
+        );
+    }
+    // The torn temporary file left behind does not stand in the way of the next checkpoint.
+    assert!(dir.join("checkpoint.tmp").exists());
+    let mut c = scree();
+    c.args(["run", "--quiet", "--stop-after", "spin-up", "--resume"])
+        .arg(&dir)
+        .args(["--set", "output.checkpoint_wall_interval=0"]);
+    let done = output(c);
+    assert!(done.status.success(), "{}", stderr(&done));
+    let after = Checkpoint::read(&file).unwrap();
+    assert!(after.step > before.step && after.progress.starts_with("approach, step 0 "));
+    assert_eq!(
+        Checkpoint::read(&dir.join("checkpoint.prev")).unwrap(),
+        before
+    );
+
+    // A benchmark from the saved state, at a smaller time step; only dt may change there.
+    let mut bench = scree();
+    bench
+        .args([
+            "bench",
+            "--steps",
+            "40",
+            "--json",
+            "--set",
+            "time.dt=5e-6",
+            "--from",
+        ])
+        .arg(&file);
+    let timed = output(bench);
+    assert!(timed.status.success(), "{}", stderr(&timed));
+    let report: serde_json::Value = serde_json::from_slice(&timed.stdout).unwrap();
+    assert_eq!(report["steps"], 40);
+    assert!(
+        report["particles"].as_u64().is_some_and(|n| n > 100),
+        "{report}"
+    );
+    assert!(
+        report["particle_steps_per_s"]
+            .as_f64()
+            .is_some_and(|r| r > 0.0),
+        "{report}"
+    );
+    let mut refused = scree();
+    refused
+        .args([
+            "bench",
+            "--steps",
+            "5",
+            "--set",
+            "contact.young_modulus=1e8",
+            "--from",
+        ])
+        .arg(&file);
+    let refused = output(refused);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(
+        stderr(&refused).contains("contact.young_modulus") && stderr(&refused).contains("time.dt")
+    );
+}
+
+#[test]
+fn damaged_checkpoints_and_physics_overrides_are_refused() {
+    let dir = fresh_dir("damaged");
+    let settled = output(run_args(&dir, &["--stop-after", "settle"]));
+    assert!(settled.status.success(), "{}", stderr(&settled));
+    let good = std::fs::read(dir.join("checkpoint")).unwrap();
+    let mut flipped = good.clone();
+    flipped[good.len() / 2] ^= 1;
+    let mut other_version = good.clone();
+    other_version[8] = 7;
+    for (name, bytes, problem) in [
+        (
+            "truncated",
+            good[..good.len() - 100].to_vec(),
+            "is truncated",
+        ),
+        ("flipped", flipped, "is corrupted: checksum"),
+        ("version", other_version, "format version 7"),
+        (
+            "foreign",
+            b"field,x,y\n1,2,3\n".to_vec(),
+            "is not a scree checkpoint",
+        ),
+    ] {
+        let file = dir.join(name);
+        std::fs::write(&file, bytes).unwrap();
+        let mut c = scree();
+        c.args(["run", "--quiet", "--out"])
+            .arg(dir.join("unused"))
+            .arg("--resume")
+            .arg(&file);
+        let o = output(c);
+        assert_eq!(o.status.code(), Some(2), "{name}");
+        let e = stderr(&o);
+        assert!(
+            e.contains(&file.display().to_string()) && e.contains(problem),
+            "{name}: {e}"
+        );
+        assert!(!e.contains("panicked"), "{e}");
+    }
+    let mut c = scree();
+    c.args(["run", "--quiet", "--set", "time.dt=1e-6", "--resume"])
+        .arg(&dir);
+    let o = output(c);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("time.dt") && e.contains("output.*"), "{e}");
+}
+
+#[test]
+fn an_output_folder_that_cannot_be_written_stops_the_run_before_it_starts() {
+    let dir = fresh_dir("blocked");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file_in_the_way = dir.join("results");
+    std::fs::write(&file_in_the_way, b"not a folder").unwrap();
+    for out in [file_in_the_way.clone(), file_in_the_way.join("inside")] {
+        let start = std::time::Instant::now();
+        let o = output(run_args(&out, &[]));
+        assert_eq!(o.status.code(), Some(2));
+        let e = stderr(&o);
+        assert!(
+            e.contains("cannot be written") && e.contains(&out.display().to_string()),
+            "{e}"
+        );
+        assert!(!e.contains("checkpoint /"), "stepped before refusing: {e}");
+        assert!(start.elapsed().as_secs() < 5);
+    }
+}
