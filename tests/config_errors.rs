@@ -4,7 +4,7 @@
 //! and `--set` overrides are checked exactly like the file.
 
 use scree_config::SceneConfig;
-use scree_core::{ConfigError, Real};
+use scree_core::{ConfigError, Real, format_number};
 use scree_tests::config_file;
 
 /// The error of loading `text` with `overrides`.
@@ -75,7 +75,7 @@ fn assert_out_of_range(e: &ConfigError, key: &str, value: Real, allowed: &str, u
     assert!(a.starts_with(allowed), "{e}: allowed `{a}`");
     assert_eq!(u, unit, "{e}");
     let text = e.to_string();
-    for part in [key, &value.to_string(), allowed, &format!("({unit})")] {
+    for part in [key, &format_number(value), allowed, &format!("({unit})")] {
         assert!(text.contains(part), "`{text}` lacks `{part}`");
     }
 }
@@ -176,7 +176,8 @@ fn a_time_step_beyond_the_stability_bound_is_refused_with_the_bound() {
     };
     let text = e.to_string();
     assert!(
-        text.contains("time.dt") && text.contains("0.0001") && text.contains("(s)"),
+        text.contains("`time.dt` = 1e-4 is out of range: allowed 0 < value ≤ 2.83e-5")
+            && text.contains("(s)"),
         "{text}"
     );
     assert!(

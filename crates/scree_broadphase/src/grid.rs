@@ -1,10 +1,9 @@
 //! The uniform cell grid of one rebuild.
 
 use rayon::prelude::*;
-use scree_core::{Real, Vec3, Vec4};
+use scree_core::{Real, Vec3, Vec4, format_number};
 
 use crate::PeriodicBox;
-use crate::settings::short;
 
 /// A uniform grid of `n[0] × n[1] × n[2]` cells, x fastest. On a periodic axis it spans the
 /// period exactly (at least 3 cells); on an open axis it spans the bounding box of the finite
@@ -47,8 +46,8 @@ impl Grid {
                             "scene.periodic: periodic axis {} has length {} m, which holds fewer \
                              than 3 broadphase cells of {} m (2 × largest radius + skin)",
                             ["x", "y", "z"][a],
-                            short(extent[a]),
-                            short(cell_min)
+                            format_number(extent[a]),
+                            format_number(cell_min)
                         ));
                     }
                 }

@@ -1,7 +1,7 @@
 //! User settings, the periodic box and the resolved configuration resource.
 
 use bevy_ecs::prelude::Resource;
-use scree_core::{ConfigError, ConfigResult, Real, Vec3};
+use scree_core::{ConfigError, ConfigResult, Real, Vec3, format_number};
 
 /// Fraction of the largest particle diameter used as the Verlet skin when
 /// [`BroadphaseSettings::skin`] is not given (dimensionless).
@@ -110,8 +110,10 @@ impl PeriodicBox {
                 return Err(ConfigError::Invalid {
                     key: "scene.periodic".to_string(),
                     message: format!(
-                        "periodic axis {name} needs finite bounds with lo < hi, got lo = {lo} m, \
-                         hi = {hi} m"
+                        "periodic axis {name} needs finite bounds with lo < hi, got lo = {} m, \
+                         hi = {} m",
+                        format_number(lo),
+                        format_number(hi)
                     ),
                 });
             }
@@ -125,9 +127,9 @@ impl PeriodicBox {
                         "periodic axis {name} has length {} m, which holds fewer than 3 \
                          broadphase cells of {} m (2 × largest radius + skin); make the \
                          periodic length at least {} m or use smaller particles or skin",
-                        short(length),
-                        short(cell_size),
-                        short(3.0 * cell)
+                        format_number(length),
+                        format_number(cell_size),
+                        format_number(3.0 * cell)
                     ),
                 });
             }
@@ -178,9 +180,4 @@ impl BroadphaseConfig {
     pub fn cell_size(&self, max_radius: Real) -> Real {
         2.0 * max_radius + self.skin
     }
-}
-
-/// `x` rounded to 9 significant digits for messages (`0.24000000000000002` prints `0.24`).
-pub(crate) fn short(x: Real) -> Real {
-    format!("{x:.8e}").parse().unwrap_or(x)
 }

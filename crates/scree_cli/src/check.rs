@@ -6,7 +6,7 @@ use std::time::Instant;
 use scree_config::SceneConfig;
 use std::path::Path;
 
-use scree_core::Real;
+use scree_core::{PI, Real, format_number};
 use scree_engine::RunError;
 use scree_engine::{Simulation, collision_time, rayleigh_time, resolve_dt};
 use scree_scenes::DrumScene;
@@ -50,37 +50,46 @@ pub struct CheckReport {
 
 impl fmt::Display for CheckReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let opt =
-            |v: Option<Real>, unit: &str| v.map_or("-".to_string(), |v| format!("{v:.4e} {unit}"));
+        let num = |v: Option<Real>, unit: &str| {
+            v.map_or("-".to_string(), |v| {
+                format!("{} {unit}", format_number(v))
+                    .trim_end()
+                    .to_string()
+            })
+        };
         writeln!(f, "particles              {}", self.particles)?;
         writeln!(
             f,
             "rotation               {}",
-            opt(self.rotation_rad_s, "rad/s")
+            self.rotation_rad_s.map_or("-".to_string(), |w| format!(
+                "{} rad/s ({} rpm)",
+                format_number(w),
+                format_number(w * 60.0 / (2.0 * PI))
+            ))
         )?;
-        writeln!(
-            f,
-            "Froude number          {}",
-            self.froude_number.map_or("-".into(), |v| format!("{v:.4}"))
-        )?;
+        writeln!(f, "Froude number          {}", num(self.froude_number, ""))?;
         writeln!(
             f,
             "Rayleigh time          {}",
-            opt(self.rayleigh_time_s, "s")
+            num(self.rayleigh_time_s, "s")
         )?;
         writeln!(
             f,
-            "Hertz time             {:.4e} s at {:.3} m/s",
-            self.hertz_time_s, self.impact_speed_m_s
+            "Hertz time             {} s at {} m/s",
+            format_number(self.hertz_time_s),
+            format_number(self.impact_speed_m_s)
         )?;
-        writeln!(f, "dt                     {:.4e} s", self.dt_s)?;
+        writeln!(f, "dt                     {} s", format_number(self.dt_s))?;
         writeln!(
             f,
             "dt / Rayleigh          {}",
-            self.dt_over_rayleigh
-                .map_or("-".into(), |v| format!("{v:.4}"))
+            num(self.dt_over_rayleigh, "")
         )?;
-        writeln!(f, "dt / Hertz             {:.4}", self.dt_over_hertz)?;
+        writeln!(
+            f,
+            "dt / Hertz             {}",
+            format_number(self.dt_over_hertz)
+        )?;
         writeln!(
             f,
             "steps                  {}",
@@ -89,7 +98,8 @@ impl fmt::Display for CheckReport {
         writeln!(
             f,
             "estimated wall time    {}{}",
-            opt(self.estimated_wall_time_s, "s"),
+            self.estimated_wall_time_s
+                .map_or("-".to_string(), format_duration),
             self.calibrated_on
                 .map_or(String::new(), |c| format!(" (calibrated on the {c})"))
         )?;
@@ -97,6 +107,21 @@ impl fmt::Display for CheckReport {
             writeln!(f, "warning: {w}")?;
         }
         Ok(())
+    }
+}
+
+/// A duration of `seconds` (s) as a person reads a clock: `2 h 03 min`, `4 min 10 s`,
+/// `12.3 s` (3 significant figures below a minute).
+fn format_duration(seconds: Real) -> String {
+    if !(seconds.is_finite() && seconds >= 59.5) {
+        return format!("{} s", format_number(seconds));
+    }
+    if seconds >= 3570.0 {
+        let minutes = (seconds / 60.0).round() as u64;
+        format!("{} h {:02} min", minutes / 60, minutes % 60)
+    } else {
+        let total = seconds.round() as u64;
+        format!("{} min {:02} s", total / 60, total % 60)
     }
 }
 
@@ -156,4 +181,25 @@ pub fn check(
         calibrated_on,
         warnings,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::format_duration;
+
+    #[test]
+    fn durations_read_as_on_a_clock() {
+        for (s, text) in [
+            (7375.5, "2 h 03 min"),
+            (7199.0, "2 h 00 min"),
+            (3569.0, "59 min 29 s"),
+            (3599.0, "1 h 00 min"),
+            (250.0, "4 min 10 s"),
+            (60.0, "1 min 00 s"),
+            (12.34, "12.3 s"),
+            (5e-3, "5e-3 s"),
+        ] {
+            assert_eq!(format_duration(s), text, "{s} s");
+        }
+    }
 }

@@ -1,4 +1,4 @@
-use crate::Real;
+use crate::{Real, format_number};
 
 /// Result type of everything that reads or checks user input.
 pub type ConfigResult<T> = Result<T, ConfigError>;
@@ -8,7 +8,7 @@ pub type ConfigResult<T> = Result<T, ConfigError>;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ConfigError {
     /// A numeric value outside its allowed range.
-    #[error("`{key}` = {value} is out of range: allowed {allowed} ({unit})")]
+    #[error("`{key}` = {} is out of range: allowed {allowed} ({unit})", format_number(*.value))]
     OutOfRange {
         /// Dotted key path, e.g. `contact.poisson_ratio`.
         key: String,
@@ -58,7 +58,10 @@ impl ConfigError {
         if value.is_finite() && ok_lo && ok_hi {
             return Ok(value);
         }
-        let allowed = match (lo, hi) {
+        let allowed = match (
+            lo.map(|(l, o)| (format_number(l), o)),
+            hi.map(|(h, o)| (format_number(h), o)),
+        ) {
             (Some((l, lo_open)), Some((h, hi_open))) => format!(
                 "{l} {} value {} {h}",
                 if lo_open { "<" } else { "≤" },

@@ -8,16 +8,19 @@
 //! - [`StepSystems`], [`StepSchedule`]: the step schedule and the record of
 //!   which systems a scene installed (printed by `scree schedule`).
 //! - [`ConfigError`]: the one error type of user input, naming key, value, allowed range and unit.
+//! - [`format_number`]: the one formatter of numbers in messages (3 significant figures).
 
 mod clock;
 mod error;
 mod loads;
+mod number;
 mod particles;
 mod schedule;
 
 pub use clock::{Gravity, SimClock};
 pub use error::{ConfigError, ConfigResult};
 pub use loads::Loads;
+pub use number::format_number;
 pub use particles::{ParticleInit, Particles, gather};
 pub use schedule::{ScheduleManifest, SetTimes, StepSchedule, StepSystems, short_type_name};
 

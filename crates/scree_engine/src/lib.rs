@@ -15,7 +15,7 @@ use scree_config::{SceneConfig, SceneSetup};
 use scree_contact::SceneNeeds;
 use scree_core::{
     ConfigError, ConfigResult, Gravity, Loads, Particles, Real, ScheduleManifest, SetTimes,
-    SimClock, StepSchedule, StepSystems,
+    SimClock, StepSchedule, StepSystems, format_number,
 };
 use scree_integrate::IntegrateNeeds;
 use scree_walls::{Walls, advance_walls};
@@ -47,8 +47,8 @@ pub fn resolve_dt(config: &SceneConfig) -> ConfigResult<Real> {
                 key,
                 value,
                 allowed: format!(
-                    "{allowed}, i.e. at least {MIN_STEPS_PER_COLLISION} steps per particle-particle collision at {:.3} m/s",
-                    config.scene.impact_speed(config)
+                    "{allowed}, i.e. at least {MIN_STEPS_PER_COLLISION} steps per particle-particle collision at {} m/s",
+                    format_number(config.scene.impact_speed(config))
                 ),
                 unit,
             },
@@ -246,11 +246,12 @@ impl Simulation {
                 step: clock.step,
                 time: clock.time,
                 diagnosis: format!(
-                    "particle {} at {:?} m has velocity {:?} m/s (limit {max_speed:.3} m/s); the time step dt = {:.3e} s is probably too large for the contact stiffness: lower `time.dt`",
+                    "particle {} at {:?} m has velocity {:?} m/s (limit {} m/s); the time step dt = {} s is probably too large for the contact stiffness: lower `time.dt`",
                     p.id[slot],
                     x.truncate(),
                     v.truncate(),
-                    clock.dt
+                    format_number(max_speed),
+                    format_number(clock.dt)
                 ),
             }),
         }

@@ -1,7 +1,7 @@
 use scree_contact::{
     ContactLaw, InstalledLaw, LawBundle, LawRegistration, NormalOnly, check_friction,
 };
-use scree_core::{ConfigError, ConfigResult, Real};
+use scree_core::{ConfigError, ConfigResult, Real, format_number};
 use serde::{Deserialize, Serialize};
 
 use crate::kernel::{ZhouKernel, ZhouNormalKernel};
@@ -66,7 +66,8 @@ fn check_elastic(
     )?;
     if poisson > 0.5 {
         warnings.push(format!(
-            "{prefix}.poisson_ratio = {poisson} is above 0.5, outside the range of isotropic elastic solids (accepted, as explored by Qi et al. 2015)"
+            "{prefix}.poisson_ratio = {} is above 0.5, outside the range of isotropic elastic solids (accepted, as explored by Qi et al. 2015)",
+            format_number(poisson)
         ));
     }
     Ok(())

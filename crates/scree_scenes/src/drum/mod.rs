@@ -19,7 +19,9 @@ use std::any::Any;
 use bevy_ecs::world::World;
 use scree_broadphase::PeriodicBox;
 use scree_config::{Scene, SceneConfig, SceneRegistration, SceneSetup};
-use scree_core::{ConfigError, ConfigResult, PI, Real, StepSchedule, StepSystems, Vec3};
+use scree_core::{
+    ConfigError, ConfigResult, PI, Real, StepSchedule, StepSystems, Vec3, format_number,
+};
 use scree_walls::{Wall, WallMotion, WallShape};
 use serde::{Deserialize, Serialize};
 
@@ -252,8 +254,10 @@ impl Scene for DrumScene {
             return Err(ConfigError::Invalid {
                 key: key.into(),
                 message: format!(
-                    "{d_max} m spheres in this drum need {sites:.3e} fill sites, more than the {:.0e} scree fills (use larger particles or a smaller drum)",
-                    fill::MAX_SITES
+                    "{} m spheres in this drum need {} fill sites, more than the {} scree fills (use larger particles or a smaller drum)",
+                    format_number(d_max),
+                    format_number(sites),
+                    format_number(fill::MAX_SITES)
                 ),
             });
         }
@@ -263,7 +267,7 @@ impl Scene for DrumScene {
                 key: "scene.fill_level".into(),
                 message: format!(
                     "{} gives no particle at all; raise it or give `scene.particles`",
-                    self.fill_level.unwrap_or(0.0)
+                    format_number(self.fill_level.unwrap_or(0.0))
                 ),
             });
         }
@@ -278,7 +282,7 @@ impl Scene for DrumScene {
                     value: margin,
                     allowed: format!(
                         "0 ≤ value < {} (half of scene.length; default one mean diameter)",
-                        0.5 * self.length
+                        format_number(0.5 * self.length)
                     ),
                     unit: "m".into(),
                 });
@@ -287,8 +291,8 @@ impl Scene for DrumScene {
         let mut warnings = Vec::new();
         if self.froude_number() > 0.3 {
             warnings.push(format!(
-                "Fr = {:.3} is above the rolling regime (about 1e-4 < Fr < 0.3); expect cascading or cataracting",
-                self.froude_number()
+                "Fr = {} is above the rolling regime (about 1e-4 < Fr < 0.3); expect cascading or cataracting",
+                format_number(self.froude_number())
             ));
         }
         Ok(warnings)

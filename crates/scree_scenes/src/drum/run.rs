@@ -15,7 +15,7 @@ use bevy_ecs::prelude::*;
 use indicatif::{ProgressBar, ProgressStyle};
 use scree_analysis::{DrumAnalysis, FieldGrid, analyse_full, fit_surface};
 use scree_config::SceneConfig;
-use scree_core::{Particles, Real, SimClock, Vec3};
+use scree_core::{Particles, Real, SimClock, Vec3, format_number};
 use scree_engine::{RunError, Simulation, rayleigh_time};
 use serde::Serialize;
 
@@ -402,10 +402,10 @@ impl<'a> DrumRun<'a> {
                 step: clock.step,
                 time: clock.time,
                 diagnosis: format!(
-                    "particle {} left the drum at {:?} m; lower `time.dt` (now {:.3e} s) or stiffen the contact",
+                    "particle {} left the drum at {:?} m; lower `time.dt` (now {} s) or stiffen the contact",
                     p.id[slot],
                     x.truncate(),
-                    clock.dt
+                    format_number(clock.dt)
                 ),
             });
         }
