@@ -4,7 +4,7 @@
 //! and `--set` overrides are checked exactly like the file.
 
 use scree_config::SceneConfig;
-use scree_core::{ConfigError, Real, format_number};
+use scree_core::{ConfigError, Location, Real, format_number};
 use scree_tests::config_file;
 
 /// The error of loading `text` with `overrides`.
@@ -260,5 +260,92 @@ fn overrides_are_checked_like_the_file() {
         config.to_toml().contains("poisson_ratio = 0.3"),
         "{}",
         config.to_toml()
+    );
+}
+
+/// `(line, column)` (from 1) where `needle` starts in `text`.
+fn position(text: &str, needle: &str) -> (usize, usize) {
+    let start = text
+        .find(needle)
+        .unwrap_or_else(|| panic!("`{needle}` not in the file"));
+    let before = &text[..start];
+    (
+        before.matches('\n').count() + 1,
+        before.rsplit('\n').next().unwrap_or("").chars().count() + 1,
+    )
+}
+
+#[test]
+fn wrong_types_name_the_full_key_and_where_the_value_is() {
+    let drum = config_file("drum/small.toml");
+    let pair = config_file("impact/base_pair.toml");
+    let walls = format!(
+        "{pair}\n[[walls]]\nname = \"plate\"\nshape = \"plane\"\npoint = [0.0, -0.01, 0.0]\n\
+         normal = [0.0, 1.0, 0.0]\n\n[[walls]]\nname = \"shell\"\nshape = \"cylinder\"\n\
+         point = [0.0, 0.0, 0.0]\naxis = [0.0, 0.0, 1.0]\nradius = \"wide\"\n"
+    );
+    let sized = drum.replace(
+        "diameter = 0.004\n",
+        "size = { kind = \"uniform\", min = 0.003, max = \"big\" }\n",
+    );
+    let cases = [
+        // (file, text of the refused value, key, start of the message)
+        (
+            drum.replace("diameter = 0.080", "diameter = \"wide\""),
+            "\"wide\"",
+            "scene.diameter",
+            "invalid type: string \"wide\", expected f64",
+        ),
+        (
+            drum.replace("young_modulus = 1.0e7", "young_modulus = [1.0e7]"),
+            "[1.0e7]",
+            "contact.young_modulus",
+            "invalid type: sequence, expected f64",
+        ),
+        (
+            drum.replace("density = 2500.0", "density = true"),
+            "true",
+            "particles.density",
+            "invalid type: boolean `true`, expected f64",
+        ),
+        (
+            sized.clone(),
+            "\"big\"",
+            "particles.size.max",
+            "invalid type: string \"big\", expected f64",
+        ),
+        (
+            drum.replace("dt = 1.5e-5", "dt = { value = 1.5e-5 }"),
+            "{ value",
+            "time.dt",
+            "invalid type: map, expected f64",
+        ),
+        (
+            walls.clone(),
+            "\"wide\"",
+            "walls[1].radius",
+            "invalid type: string \"wide\", expected f64",
+        ),
+    ];
+    for (text, value, key, message) in &cases {
+        let e = error(text, &[]);
+        let (line, column) = position(text, value);
+        let shown = e.to_string();
+        assert!(
+            matches!(&e, ConfigError::Schema { key: k, message: m, at: Location::File { line: l, column: c } }
+                if k == key && m.starts_with(message) && (*l, *c) == (line, column)),
+            "{key}: {shown} (want line {line}, column {column})"
+        );
+        assert!(
+            shown.starts_with(&format!("{key}: {message}"))
+                && shown.ends_with(&format!("(line {line}, column {column})")),
+            "{shown}"
+        );
+    }
+    // A value from --set names the override instead of a line.
+    let e = error(&drum, &["scene.diameter=wide"]).to_string();
+    assert_eq!(
+        e,
+        "scene.diameter: invalid type: string \"wide\", expected f64 (from --set scene.diameter=wide)"
     );
 }

@@ -11,6 +11,7 @@
 mod overrides;
 mod particles;
 mod scene;
+mod schema;
 
 use std::path::Path;
 
@@ -171,16 +172,7 @@ impl SceneConfig {
         check_registered_name(&table, "scene", "type", "scene type", &scene_names())?;
         let laws: Vec<&str> = registered_laws().iter().map(|l| l.name).collect();
         check_registered_name(&table, "contact", "model", "contact model", &laws)?;
-        let config: SceneConfig = serde_path_to_error::deserialize(toml::Value::Table(table))
-            .map_err(|e| {
-                let path = e.path().to_string();
-                let inner = e.into_inner().to_string();
-                ConfigError::Parse(if path == "." {
-                    inner
-                } else {
-                    format!("{path}: {inner}")
-                })
-            })?;
+        let config: SceneConfig = schema::deserialize(table, text, overrides)?;
         let warnings = config.validate()?;
         Ok((config, warnings))
     }

@@ -4,13 +4,10 @@ use scree_core::{ConfigError, ConfigResult};
 /// value (`1e-6`, `true`, `[0, 1, 0]`, `"text"`); anything that does not parse as one is taken
 /// as a string, so `--set contact.model=linear_spring_dashpot` works without quotes.
 pub fn apply_override(table: &mut toml::Table, assignment: &str) -> ConfigResult<()> {
-    let (path, raw) = assignment
-        .split_once('=')
-        .ok_or_else(|| ConfigError::Invalid {
-            key: assignment.to_string(),
-            message: "an override is key.path=value".to_string(),
-        })?;
-    let path = path.trim();
+    let (path, raw) = split_override(assignment).ok_or_else(|| ConfigError::Invalid {
+        key: assignment.to_string(),
+        message: "an override is key.path=value".to_string(),
+    })?;
     let keys: Vec<&str> = path.split('.').collect();
     if keys.iter().any(|k| k.is_empty()) {
         return Err(ConfigError::Invalid {
@@ -36,6 +33,14 @@ pub fn apply_override(table: &mut toml::Table, assignment: &str) -> ConfigResult
     }
     node.insert(last.to_string(), value);
     Ok(())
+}
+
+/// The dotted key path (trimmed) and the raw value of a `key.path=value` override; `None`
+/// without `=`.
+pub(crate) fn split_override(assignment: &str) -> Option<(&str, &str)> {
+    assignment
+        .split_once('=')
+        .map(|(key, raw)| (key.trim(), raw))
 }
 
 #[cfg(test)]

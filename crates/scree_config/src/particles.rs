@@ -1,5 +1,6 @@
 use rand::Rng;
 use rand_distr::{Distribution, LogNormal, Normal};
+use scree_core::tagged::{refuse_keys, required};
 use scree_core::{ConfigError, ConfigResult, PI, Real};
 use serde::{Deserialize, Serialize};
 
@@ -20,7 +21,12 @@ pub struct ParticlesConfig {
 
 /// A distribution of sphere diameters by number, truncated to `[min, max]` (m).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(
+    tag = "kind",
+    rename_all = "snake_case",
+    deny_unknown_fields,
+    try_from = "SizeTable"
+)]
 pub enum SizeDistribution {
     /// Uniform between `min` and `max`, m.
     Uniform {
@@ -52,6 +58,63 @@ pub enum SizeDistribution {
         /// Largest diameter, m.
         max: Real,
     },
+}
+
+/// `[particles.size]` as written: the keys of every kind, read as a plain struct so that a
+/// refused value keeps its key path (see [`scree_core::tagged`]).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SizeTable {
+    kind: SizeKind,
+    min: Real,
+    max: Real,
+    mean: Option<Real>,
+    std_dev: Option<Real>,
+    median: Option<Real>,
+    sigma: Option<Real>,
+}
+
+/// The `kind` of a [`SizeTable`].
+#[derive(Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum SizeKind {
+    Uniform,
+    Normal,
+    Lognormal,
+}
+
+impl TryFrom<SizeTable> for SizeDistribution {
+    type Error = String;
+
+    fn try_from(t: SizeTable) -> Result<Self, String> {
+        let (min, max) = (t.min, t.max);
+        let normal = [("mean", t.mean.is_some()), ("std_dev", t.std_dev.is_some())];
+        let lognormal = [("median", t.median.is_some()), ("sigma", t.sigma.is_some())];
+        Ok(match t.kind {
+            SizeKind::Uniform => {
+                refuse_keys("kind", "uniform", &[normal, lognormal].concat())?;
+                Self::Uniform { min, max }
+            }
+            SizeKind::Normal => {
+                refuse_keys("kind", "normal", &lognormal)?;
+                Self::Normal {
+                    mean: required(t.mean, "mean")?,
+                    std_dev: required(t.std_dev, "std_dev")?,
+                    min,
+                    max,
+                }
+            }
+            SizeKind::Lognormal => {
+                refuse_keys("kind", "lognormal", &normal)?;
+                Self::Lognormal {
+                    median: required(t.median, "median")?,
+                    sigma: required(t.sigma, "sigma")?,
+                    min,
+                    max,
+                }
+            }
+        })
+    }
 }
 
 impl SizeDistribution {

@@ -39,9 +39,43 @@ pub enum ConfigError {
         /// What is wrong and what to do.
         message: String,
     },
+    /// A key the schema refuses before any value is checked: a value of the wrong type, a
+    /// missing or unknown key, an inapplicable one.
+    #[error("{key}: {message} ({at})")]
+    Schema {
+        /// Full key path, e.g. `scene.diameter` or `walls[0].point`; `top level` for the file.
+        key: String,
+        /// What serde refused, e.g. `invalid type: string "wide", expected f64`.
+        message: String,
+        /// Where the value was given.
+        at: Location,
+    },
     /// The file could not be read or parsed.
     #[error("{0}")]
     Parse(String),
+}
+
+/// Where a value of a scene was given: in the file or on the command line.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Location {
+    /// At `line` and `column` of the file (both counted from 1, columns in characters).
+    File {
+        /// Line, from 1.
+        line: usize,
+        /// Column, from 1, in characters.
+        column: usize,
+    },
+    /// By the `--set` override `key=value` given here.
+    Override(String),
+}
+
+impl std::fmt::Display for Location {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Location::File { line, column } => write!(f, "line {line}, column {column}"),
+            Location::Override(o) => write!(f, "from --set {o}"),
+        }
+    }
 }
 
 impl ConfigError {

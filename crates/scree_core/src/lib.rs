@@ -16,9 +16,10 @@ mod loads;
 mod number;
 mod particles;
 mod schedule;
+pub mod tagged;
 
 pub use clock::{Gravity, SimClock};
-pub use error::{ConfigError, ConfigResult};
+pub use error::{ConfigError, ConfigResult, Location};
 pub use loads::Loads;
 pub use number::format_number;
 pub use particles::{ParticleInit, Particles, gather};

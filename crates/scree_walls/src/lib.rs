@@ -10,6 +10,7 @@
 //! and end plates map onto themselves, needs none.
 
 use bevy_ecs::prelude::*;
+use scree_core::tagged::{refuse_keys, required};
 use scree_core::{ConfigError, ConfigResult, Real, SimClock, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -48,11 +49,8 @@ pub struct WallMotion {
 }
 
 /// One wall of the scene.
-///
-/// Unknown keys are rejected by the flattened [`WallShape`], which receives every key that is
-/// not `name` or `motion`: serde does not support `deny_unknown_fields` on a struct with a
-/// flattened field (it rejected every shape key, so no `[[walls]]` table could be read).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "WallTable")]
 pub struct Wall {
     /// Name used in messages and outputs.
     pub name: String,
@@ -62,6 +60,64 @@ pub struct Wall {
     /// Motion; none by default.
     #[serde(default)]
     pub motion: WallMotion,
+}
+
+/// A `[[walls]]` table as written: the keys of every shape, read as a plain struct so that
+/// unknown keys are refused by name and a refused value keeps its key path (see
+/// [`scree_core::tagged`]; serde also allows no `deny_unknown_fields` next to a flattened enum).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WallTable {
+    name: String,
+    shape: ShapeKind,
+    point: Vec3,
+    normal: Option<Vec3>,
+    axis: Option<Vec3>,
+    radius: Option<Real>,
+    #[serde(default)]
+    motion: WallMotion,
+}
+
+/// The `shape` of a [`WallTable`].
+#[derive(Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum ShapeKind {
+    Plane,
+    Cylinder,
+}
+
+impl TryFrom<WallTable> for Wall {
+    type Error = String;
+
+    fn try_from(t: WallTable) -> Result<Self, String> {
+        let point = t.point;
+        let shape = match t.shape {
+            ShapeKind::Plane => {
+                refuse_keys(
+                    "shape",
+                    "plane",
+                    &[("axis", t.axis.is_some()), ("radius", t.radius.is_some())],
+                )?;
+                WallShape::Plane {
+                    point,
+                    normal: required(t.normal, "normal")?,
+                }
+            }
+            ShapeKind::Cylinder => {
+                refuse_keys("shape", "cylinder", &[("normal", t.normal.is_some())])?;
+                WallShape::Cylinder {
+                    point,
+                    axis: required(t.axis, "axis")?,
+                    radius: required(t.radius, "radius")?,
+                }
+            }
+        };
+        Ok(Wall {
+            name: t.name,
+            shape,
+            motion: t.motion,
+        })
+    }
 }
 
 /// Contact between a sphere and a wall.
