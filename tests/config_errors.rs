@@ -349,3 +349,28 @@ fn wrong_types_name_the_full_key_and_where_the_value_is() {
         "scene.diameter: invalid type: string \"wide\", expected f64 (from --set scene.diameter=wide)"
     );
 }
+
+#[test]
+fn a_scene_beyond_the_memory_is_refused_before_anything_is_allocated() {
+    if scree_config::available_memory().is_none() {
+        return; // no memory figure on this system: no guard (see available_memory)
+    }
+    let paper = config_file("paper/base.toml");
+    // Refused when the file is checked, so before Simulation::new allocates anything.
+    let text = error(&paper, &["scene.particles=1e10"]).to_string();
+    assert!(
+        text.starts_with("scene.particles: 1e10 particles need about 7e4 GB (7 kB each)")
+            && text.contains("GB of memory available"),
+        "{text}"
+    );
+    let settling = config_file("box/settling_10k.toml");
+    let text = error(
+        &settling,
+        &["scene.particles=1e9", "scene.size=[1000.0, 1000.0, 1000.0]"],
+    )
+    .to_string();
+    assert!(
+        text.starts_with("scene.particles: 1e9 particles need about 7000 GB"),
+        "{text}"
+    );
+}

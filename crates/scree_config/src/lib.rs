@@ -8,6 +8,8 @@
 //! scene type or contact model with the registered names and the closest one, and validates
 //! every value with a message that names the key, the value, the allowed range and the unit.
 
+pub mod count;
+mod memory;
 mod overrides;
 mod particles;
 mod scene;
@@ -21,9 +23,13 @@ use scree_core::{ConfigError, ConfigResult, Real};
 use scree_walls::Wall;
 use serde::{Deserialize, Serialize};
 
+pub use memory::{
+    BYTES_PER_PAIR, BYTES_PER_PARTICLE, PAIRS_PER_PARTICLE, available_memory, check_memory,
+    memory_estimate,
+};
 pub use overrides::apply_override;
 pub use particles::{ParticlesConfig, SizeDistribution};
-pub use scene::{Scene, SceneRegistration, SceneSetup, registered_scenes};
+pub use scene::{ParticleCount, Scene, SceneRegistration, SceneSetup, registered_scenes};
 
 /// A whole scene file.
 #[derive(Debug, Serialize, Deserialize)]
@@ -177,7 +183,8 @@ impl SceneConfig {
         Ok((config, warnings))
     }
 
-    /// Checks every table; returns the warnings.
+    /// Checks every table, and that the scene's particles fit in the memory available
+    /// ([`check_memory`]); returns the warnings.
     pub fn validate(&self) -> ConfigResult<Vec<String>> {
         self.particles.validate()?;
         if let Some(dt) = self.time.dt {
@@ -196,6 +203,8 @@ impl SceneConfig {
         }
         let mut warnings = self.contact.validate()?;
         warnings.extend(self.scene.validate(self)?);
+        let count = self.scene.particle_count(self);
+        check_memory(count.key, count.particles, available_memory())?;
         Ok(warnings)
     }
 

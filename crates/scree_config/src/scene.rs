@@ -27,6 +27,10 @@ pub trait Scene: fmt::Debug + Send + Sync + Any {
     /// Time step used when `[time] dt` is absent, s.
     fn default_dt(&self, config: &SceneConfig) -> Real;
 
+    /// How many particles the scene makes (known once [`Scene::validate`] has passed), and
+    /// the key that sets it.
+    fn particle_count(&self, config: &SceneConfig) -> ParticleCount;
+
     /// Simulated time a full run of the scene covers, s, when the scene runs for a set time.
     fn planned_duration(&self, config: &SceneConfig) -> Option<Real>;
 
@@ -55,6 +59,15 @@ pub struct SceneSetup {
     pub gravity: Vec3,
     /// Periodic axes.
     pub periodic: PeriodicBox,
+}
+
+/// The number of particles of a scene and the key that sets it (for messages).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ParticleCount {
+    /// Number of particles.
+    pub particles: usize,
+    /// Key path that sets it, e.g. `scene.particles`.
+    pub key: &'static str,
 }
 
 /// One entry of the scene registry, submitted by each scene kind with `inventory::submit!`.

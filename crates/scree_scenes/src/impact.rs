@@ -9,7 +9,7 @@
 
 use std::any::Any;
 
-use scree_config::{Scene, SceneConfig, SceneRegistration, SceneSetup};
+use scree_config::{ParticleCount, Scene, SceneConfig, SceneRegistration, SceneSetup};
 use scree_core::{ConfigError, ConfigResult, ParticleInit, Particles, Real, Vec3};
 use scree_engine::Simulation;
 use scree_walls::{Wall, WallMotion, WallShape};
@@ -134,6 +134,16 @@ impl Scene for ImpactScene {
             ImpactTarget::Sphere => (0.5 * m, 0.5 * r),
         };
         config.contact.collision_time(m_eff, r_eff, self.speed) / DEFAULT_STEPS_PER_COLLISION
+    }
+
+    fn particle_count(&self, _config: &SceneConfig) -> ParticleCount {
+        ParticleCount {
+            particles: match self.target {
+                ImpactTarget::Wall => 1,
+                ImpactTarget::Sphere => 2,
+            },
+            key: "scene.target",
+        }
     }
 
     fn planned_duration(&self, _config: &SceneConfig) -> Option<Real> {

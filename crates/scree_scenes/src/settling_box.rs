@@ -9,7 +9,7 @@ use std::any::Any;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 use scree_broadphase::PeriodicBox;
-use scree_config::{Scene, SceneConfig, SceneRegistration, SceneSetup};
+use scree_config::{ParticleCount, Scene, SceneConfig, SceneRegistration, SceneSetup};
 use scree_core::{ConfigError, ConfigResult, ParticleInit, Particles, Real, Vec3};
 use scree_walls::{Wall, WallMotion, WallShape};
 use serde::{Deserialize, Serialize};
@@ -23,7 +23,8 @@ pub const DEFAULT_STEPS_PER_COLLISION: Real = 50.0;
 pub struct SettlingBox {
     /// Inner size of the box along x, y, z, m; it spans [0, size] on each axis.
     pub size: [Real; 3],
-    /// Number of spheres.
+    /// Number of spheres; `2e4` reads as 20000.
+    #[serde(deserialize_with = "scree_config::count::deserialize")]
     pub particles: usize,
     /// Axes without walls that wrap around instead (`"x"`, `"y"`, `"z"`).
     #[serde(default)]
@@ -150,6 +151,13 @@ impl Scene for SettlingBox {
 
     fn default_dt(&self, config: &SceneConfig) -> Real {
         scree_engine::collision_time(config) / DEFAULT_STEPS_PER_COLLISION
+    }
+
+    fn particle_count(&self, _config: &SceneConfig) -> ParticleCount {
+        ParticleCount {
+            particles: self.particles,
+            key: "scene.particles",
+        }
     }
 
     fn planned_duration(&self, _config: &SceneConfig) -> Option<Real> {

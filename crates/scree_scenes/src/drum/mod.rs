@@ -18,7 +18,7 @@ use std::any::Any;
 
 use bevy_ecs::world::World;
 use scree_broadphase::PeriodicBox;
-use scree_config::{Scene, SceneConfig, SceneRegistration, SceneSetup};
+use scree_config::{ParticleCount, Scene, SceneConfig, SceneRegistration, SceneSetup};
 use scree_core::{
     ConfigError, ConfigResult, PI, Real, StepSchedule, StepSystems, Vec3, format_number,
 };
@@ -56,8 +56,12 @@ pub struct DrumScene {
     /// Bulk volume of the bed as a fraction of the drum volume (give this or `particles`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fill_level: Option<Real>,
-    /// Number of particles (give this or `fill_level`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Number of particles (give this or `fill_level`); `2e4` reads as 20000.
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "scree_config::count::optional"
+    )]
     pub particles: Option<usize>,
     /// Solid fraction that turns `fill_level` into a particle count, dimensionless.
     #[serde(default = "default_packing_fraction")]
@@ -322,6 +326,17 @@ impl Scene for DrumScene {
 
     fn default_dt(&self, config: &SceneConfig) -> Real {
         scree_engine::collision_time(config) / DEFAULT_STEPS_PER_COLLISION
+    }
+
+    fn particle_count(&self, config: &SceneConfig) -> ParticleCount {
+        ParticleCount {
+            particles: DrumScene::particle_count(self, config),
+            key: if self.particles.is_some() {
+                "scene.particles"
+            } else {
+                "scene.fill_level"
+            },
+        }
     }
 
     fn planned_duration(&self, config: &SceneConfig) -> Option<Real> {
