@@ -5,7 +5,7 @@
 //! pair cut-off names the key of its length and the shortest length allowed.
 
 use scree_config::SceneConfig;
-use scree_core::{ConfigError, Real};
+use scree_core::{ConfigError, Location, Real, format_number};
 use scree_tests::config_file;
 
 /// The error of loading `text` with `overrides`.
@@ -76,7 +76,7 @@ fn assert_out_of_range(e: &ConfigError, key: &str, value: Real, allowed: &str, u
     assert!(a.starts_with(allowed), "{e}: allowed `{a}`");
     assert_eq!(u, unit, "{e}");
     let text = e.to_string();
-    for part in [key, &value.to_string(), allowed, &format!("({unit})")] {
+    for part in [key, &format_number(value), allowed, &format!("({unit})")] {
         assert!(text.contains(part), "`{text}` lacks `{part}`");
     }
 }
@@ -177,7 +177,8 @@ fn a_time_step_beyond_the_stability_bound_is_refused_with_the_bound() {
     };
     let text = e.to_string();
     assert!(
-        text.contains("time.dt") && text.contains("0.0001") && text.contains("(s)"),
+        text.contains("`time.dt` = 1e-4 is out of range: allowed 0 < value ≤ 2.83e-5")
+            && text.contains("(s)"),
         "{text}"
     );
     assert!(
@@ -285,5 +286,117 @@ fn a_periodic_box_axis_shorter_than_twice_the_cutoff_names_its_size_key() {
         0.007,
         "value ≥ 0.0072 on periodic axis x",
         "m",
+    );
+}
+
+/// `(line, column)` (from 1) where `needle` starts in `text`.
+fn position(text: &str, needle: &str) -> (usize, usize) {
+    let start = text
+        .find(needle)
+        .unwrap_or_else(|| panic!("`{needle}` not in the file"));
+    let before = &text[..start];
+    (
+        before.matches('\n').count() + 1,
+        before.rsplit('\n').next().unwrap_or("").chars().count() + 1,
+    )
+}
+
+#[test]
+fn wrong_types_name_the_full_key_and_where_the_value_is() {
+    let drum = config_file("drum/small.toml");
+    let pair = config_file("impact/base_pair.toml");
+    let walls = format!(
+        "{pair}\n[[walls]]\nname = \"plate\"\nshape = \"plane\"\npoint = [0.0, -0.01, 0.0]\n\
+         normal = [0.0, 1.0, 0.0]\n\n[[walls]]\nname = \"shell\"\nshape = \"cylinder\"\n\
+         point = [0.0, 0.0, 0.0]\naxis = [0.0, 0.0, 1.0]\nradius = \"wide\"\n"
+    );
+    let sized = drum.replace(
+        "diameter = 0.004\n",
+        "size = { kind = \"uniform\", min = 0.003, max = \"big\" }\n",
+    );
+    let cases = [
+        // (file, text of the refused value, key, start of the message)
+        (
+            drum.replace("diameter = 0.080", "diameter = \"wide\""),
+            "\"wide\"",
+            "scene.diameter",
+            "invalid type: string \"wide\", expected f64",
+        ),
+        (
+            drum.replace("young_modulus = 1.0e7", "young_modulus = [1.0e7]"),
+            "[1.0e7]",
+            "contact.young_modulus",
+            "invalid type: sequence, expected f64",
+        ),
+        (
+            drum.replace("density = 2500.0", "density = true"),
+            "true",
+            "particles.density",
+            "invalid type: boolean `true`, expected f64",
+        ),
+        (
+            sized.clone(),
+            "\"big\"",
+            "particles.size.max",
+            "invalid type: string \"big\", expected f64",
+        ),
+        (
+            drum.replace("dt = 1.5e-5", "dt = { value = 1.5e-5 }"),
+            "{ value",
+            "time.dt",
+            "invalid type: map, expected f64",
+        ),
+        (
+            walls.clone(),
+            "\"wide\"",
+            "walls[1].radius",
+            "invalid type: string \"wide\", expected f64",
+        ),
+    ];
+    for (text, value, key, message) in &cases {
+        let e = error(text, &[]);
+        let (line, column) = position(text, value);
+        let shown = e.to_string();
+        assert!(
+            matches!(&e, ConfigError::Schema { key: k, message: m, at: Location::File { line: l, column: c } }
+                if k == key && m.starts_with(message) && (*l, *c) == (line, column)),
+            "{key}: {shown} (want line {line}, column {column})"
+        );
+        assert!(
+            shown.starts_with(&format!("{key}: {message}"))
+                && shown.ends_with(&format!("(line {line}, column {column})")),
+            "{shown}"
+        );
+    }
+    // A value from --set names the override instead of a line.
+    let e = error(&drum, &["scene.diameter=wide"]).to_string();
+    assert_eq!(
+        e,
+        "scene.diameter: invalid type: string \"wide\", expected f64 (from --set scene.diameter=wide)"
+    );
+}
+
+#[test]
+fn a_scene_beyond_the_memory_is_refused_before_anything_is_allocated() {
+    if scree_config::available_memory().is_none() {
+        return; // no memory figure on this system: no guard (see available_memory)
+    }
+    let paper = config_file("paper/base.toml");
+    // Refused when the file is checked, so before Simulation::new allocates anything.
+    let text = error(&paper, &["scene.particles=1e10"]).to_string();
+    assert!(
+        text.starts_with("scene.particles: 1e10 particles need about 7e4 GB (7 kB each)")
+            && text.contains("GB of memory available"),
+        "{text}"
+    );
+    let settling = config_file("box/settling_10k.toml");
+    let text = error(
+        &settling,
+        &["scene.particles=1e9", "scene.size=[1000.0, 1000.0, 1000.0]"],
+    )
+    .to_string();
+    assert!(
+        text.starts_with("scene.particles: 1e9 particles need about 7000 GB"),
+        "{text}"
     );
 }

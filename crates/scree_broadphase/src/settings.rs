@@ -1,7 +1,7 @@
 //! User settings, the periodic box and the resolved configuration resource.
 
 use bevy_ecs::prelude::Resource;
-use scree_core::{ConfigError, ConfigResult, Real, Vec3};
+use scree_core::{ConfigError, ConfigResult, Real, Vec3, format_lower_bound, format_number};
 
 /// Fraction of the largest particle diameter used as the Verlet skin when
 /// [`BroadphaseSettings::skin`] is not given (dimensionless).
@@ -140,8 +140,10 @@ impl PeriodicBox {
                 return Err(ConfigError::Invalid {
                     key,
                     message: format!(
-                        "periodic axis {name} needs finite bounds with lo < hi, got lo = {lo} m, \
-                         hi = {hi} m"
+                        "periodic axis {name} needs finite bounds with lo < hi, got lo = {} m, \
+                         hi = {} m",
+                        format_number(lo),
+                        format_number(hi)
                     ),
                 });
             }
@@ -155,8 +157,8 @@ impl PeriodicBox {
                         "value ≥ {} on periodic axis {name}: twice the broadphase cut-off, \
                          2 × largest radius + skin = {} m; smaller particles or a smaller \
                          broadphase.skin lower it",
-                        three_figures(shortest, Real::ceil),
-                        three_figures(cutoff, Real::round)
+                        format_lower_bound(shortest),
+                        format_number(cutoff)
                     ),
                     unit: "m".to_string(),
                 });
@@ -208,21 +210,5 @@ impl BroadphaseConfig {
     /// `2 · max_radius + skin`, m.
     pub fn cell_size(&self, max_radius: Real) -> Real {
         2.0 * max_radius + self.skin
-    }
-}
-
-/// `x` (m, > 0) to 3 significant figures for messages, rounded by `round` (`Real::ceil` for a
-/// lower bound, so that the value shown passes the check), trailing zeros dropped.
-pub(crate) fn three_figures(x: Real, round: fn(Real) -> Real) -> String {
-    if !(x.is_finite() && x > 0.0) {
-        return x.to_string();
-    }
-    let e = x.log10().floor() as i32;
-    let unit = Real::powi(10.0, e - 2);
-    let text = format!("{:.*}", (2 - e).max(0) as usize, round(x / unit) * unit);
-    if text.contains('.') {
-        text.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        text
     }
 }

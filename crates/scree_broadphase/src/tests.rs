@@ -499,9 +499,8 @@ fn settings_and_periodic_checks() {
         Vec3::new(5.0, 0.73 - 0.1, 2.0)
     );
     // Lower bounds round up, so the length shown is accepted; float noise does not bump them.
-    let shown = |x: Real| crate::settings::three_figures(x, Real::ceil);
+    let shown = scree_core::format_lower_bound;
     assert_eq!(shown(0.016_800_000_000_000_002 * (1.0 - 1e-9)), "0.0168");
     assert_eq!(shown(0.016_83), "0.0169");
     assert_eq!(shown(0.09995), "0.1");
-    assert_eq!(crate::settings::three_figures(1234.5, Real::round), "1230");
 }

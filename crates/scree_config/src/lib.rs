@@ -8,9 +8,12 @@
 //! scene type or contact model with the registered names and the closest one, and validates
 //! every value with a message that names the key, the value, the allowed range and the unit.
 
+pub mod count;
+mod memory;
 mod overrides;
 mod particles;
 mod scene;
+mod schema;
 
 use std::path::Path;
 
@@ -20,9 +23,13 @@ use scree_core::{ConfigError, ConfigResult, Real};
 use scree_walls::Wall;
 use serde::{Deserialize, Serialize};
 
+pub use memory::{
+    BYTES_PER_PAIR, BYTES_PER_PARTICLE, PAIRS_PER_PARTICLE, available_memory, check_memory,
+    memory_estimate,
+};
 pub use overrides::apply_override;
 pub use particles::{ParticlesConfig, SizeDistribution};
-pub use scene::{Scene, SceneRegistration, SceneSetup, registered_scenes};
+pub use scene::{ParticleCount, Scene, SceneRegistration, SceneSetup, registered_scenes};
 
 /// A whole scene file.
 #[derive(Debug, Serialize, Deserialize)]
@@ -187,21 +194,13 @@ impl SceneConfig {
         check_registered_name(&table, "scene", "type", "scene type", &scene_names())?;
         let laws: Vec<&str> = registered_laws().iter().map(|l| l.name).collect();
         check_registered_name(&table, "contact", "model", "contact model", &laws)?;
-        let config: SceneConfig = serde_path_to_error::deserialize(toml::Value::Table(table))
-            .map_err(|e| {
-                let path = e.path().to_string();
-                let inner = e.into_inner().to_string();
-                ConfigError::Parse(if path == "." {
-                    inner
-                } else {
-                    format!("{path}: {inner}")
-                })
-            })?;
+        let config: SceneConfig = schema::deserialize(table, text, overrides)?;
         let warnings = config.validate()?;
         Ok((config, warnings))
     }
 
-    /// Checks every table; returns the warnings.
+    /// Checks every table, and that the scene's particles fit in the memory available
+    /// ([`check_memory`]); returns the warnings.
     pub fn validate(&self) -> ConfigResult<Vec<String>> {
         self.particles.validate()?;
         if let Some(dt) = self.time.dt {
@@ -225,6 +224,8 @@ impl SceneConfig {
         }
         let mut warnings = self.contact.validate()?;
         warnings.extend(self.scene.validate(self)?);
+        let count = self.scene.particle_count(self);
+        check_memory(count.key, count.particles, available_memory())?;
         Ok(warnings)
     }
 

@@ -1,4 +1,4 @@
-use crate::Real;
+use crate::{Real, format_number};
 
 /// Result type of everything that reads or checks user input.
 pub type ConfigResult<T> = Result<T, ConfigError>;
@@ -8,7 +8,7 @@ pub type ConfigResult<T> = Result<T, ConfigError>;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ConfigError {
     /// A numeric value outside its allowed range.
-    #[error("`{key}` = {value} is out of range: allowed {allowed} ({unit})")]
+    #[error("`{key}` = {} is out of range: allowed {allowed} ({unit})", format_number(*.value))]
     OutOfRange {
         /// Dotted key path, e.g. `contact.poisson_ratio`.
         key: String,
@@ -39,9 +39,43 @@ pub enum ConfigError {
         /// What is wrong and what to do.
         message: String,
     },
+    /// A key the schema refuses before any value is checked: a value of the wrong type, a
+    /// missing or unknown key, an inapplicable one.
+    #[error("{key}: {message} ({at})")]
+    Schema {
+        /// Full key path, e.g. `scene.diameter` or `walls[0].point`; `top level` for the file.
+        key: String,
+        /// What serde refused, e.g. `invalid type: string "wide", expected f64`.
+        message: String,
+        /// Where the value was given.
+        at: Location,
+    },
     /// The file could not be read or parsed.
     #[error("{0}")]
     Parse(String),
+}
+
+/// Where a value of a scene was given: in the file or on the command line.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Location {
+    /// At `line` and `column` of the file (both counted from 1, columns in characters).
+    File {
+        /// Line, from 1.
+        line: usize,
+        /// Column, from 1, in characters.
+        column: usize,
+    },
+    /// By the `--set` override `key=value` given here.
+    Override(String),
+}
+
+impl std::fmt::Display for Location {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Location::File { line, column } => write!(f, "line {line}, column {column}"),
+            Location::Override(o) => write!(f, "from --set {o}"),
+        }
+    }
 }
 
 impl ConfigError {
@@ -58,7 +92,10 @@ impl ConfigError {
         if value.is_finite() && ok_lo && ok_hi {
             return Ok(value);
         }
-        let allowed = match (lo, hi) {
+        let allowed = match (
+            lo.map(|(l, o)| (format_number(l), o)),
+            hi.map(|(h, o)| (format_number(h), o)),
+        ) {
             (Some((l, lo_open)), Some((h, hi_open))) => format!(
                 "{l} {} value {} {h}",
                 if lo_open { "<" } else { "≤" },

@@ -11,19 +11,23 @@
 //!   holds.
 //! - [`write_atomic`]: the one way outputs are written, whole or not at all.
 //! - [`ConfigError`]: the one error type of user input, naming key, value, allowed range and unit.
+//! - [`format_number`]: the one formatter of numbers in messages (3 significant figures).
 
 pub mod atomic_file;
 mod clock;
 mod error;
 mod loads;
+mod number;
 mod particles;
 mod schedule;
 pub mod state;
+pub mod tagged;
 
 pub use atomic_file::{write_atomic, write_atomic_with};
 pub use clock::{Gravity, SimClock};
-pub use error::{ConfigError, ConfigResult};
+pub use error::{ConfigError, ConfigResult, Location};
 pub use loads::Loads;
+pub use number::{format_lower_bound, format_number};
 pub use particles::{ParticleInit, Particles, gather};
 pub use schedule::{ScheduleManifest, SetTimes, StepSchedule, StepSystems, short_type_name};
 pub use state::{StateError, capture_state, register_state, restore_state};
