@@ -284,7 +284,7 @@ fn a_periodic_box_axis_shorter_than_twice_the_cutoff_names_its_size_key() {
         &e,
         "scene.size[0]",
         0.007,
-        "value ≥ 0.0072 on periodic axis x",
+        "value ≥ 7.2e-3 on periodic axis x",
         "m",
     );
 }

@@ -216,7 +216,7 @@ fn bad_drum_configs_name_key_value_range_and_unit() {
         ),
         (
             &["sampling.end_margin=0.008"],
-            &["sampling.end_margin", "0.008", "value < 0.008", "(m)"],
+            &["sampling.end_margin", "8e-3", "value < 8e-3", "(m)"],
         ),
         (
             &["particles.diameter=1e-5"],
@@ -232,7 +232,7 @@ fn bad_drum_configs_name_key_value_range_and_unit() {
         ),
         (
             &["particles.diameter=-0.004"],
-            &["particles.diameter", "-0.004", "value > 0", "(m)"],
+            &["particles.diameter", "-4e-3", "value > 0", "(m)"],
         ),
         (
             &["scene.fill_level=1.2"],
@@ -252,7 +252,7 @@ fn bad_drum_configs_name_key_value_range_and_unit() {
             &[
                 "particles.diameter",
                 "0.01",
-                "0.008",
+                "8e-3",
                 "a tenth of the drum diameter",
             ],
         ),
@@ -264,7 +264,7 @@ fn bad_drum_configs_name_key_value_range_and_unit() {
             &["time.dt=1e-3"],
             &[
                 "time.dt",
-                "0.001",
+                "1e-3",
                 "value ≤",
                 "(s",
                 "steps per particle-particle collision",
@@ -416,10 +416,10 @@ fn a_periodic_drum_shorter_than_twice_the_cutoff_is_refused() {
     let text = e.to_string();
     for part in [
         "scene.length",
-        "0.0095",
-        "value ≥ 0.0096",
+        "9.5e-3",
+        "value ≥ 9.6e-3",
         "axis z",
-        "0.0048 m",
+        "4.8e-3 m",
         "(m)",
     ] {
         assert!(text.contains(part), "`{text}` lacks `{part}`");
