@@ -14,7 +14,7 @@ use scree_config::SceneConfig;
 use scree_core::capture_state;
 use scree_engine::Simulation;
 use scree_scenes::DrumScene;
-use scree_tests::{config_file, scene};
+use scree_tests::{config_file, scene, touching_pairs};
 
 /// The small drum, re-sorting every 2 rebuilds so that re-sorts happen within a few hundred
 /// steps.
@@ -63,15 +63,7 @@ fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
 fn contacts(sim: &Simulation, config: &SceneConfig) -> (usize, usize) {
     let p = sim.particles();
     let list = sim.world.resource::<NeighborList>();
-    let pairs = (0..list.len())
-        .filter(|&k| {
-            let (a, b) = (
-                p.position[list.i[k] as usize],
-                p.position[list.j[k] as usize],
-            );
-            (a.truncate() - b.truncate()).length() < a.w + b.w
-        })
-        .count();
+    let pairs = touching_pairs(p, list);
     let r = config
         .scene
         .as_any()

@@ -13,7 +13,7 @@ use scree_core::{ConfigError, Particles, Real, Vec3};
 use scree_engine::Simulation;
 use scree_scenes::{DrumOutcome, DrumScene, DrumSummary, RunOptions};
 use scree_testkit::pairs::brute_force_pairs;
-use scree_tests::{config_file, rel, scene};
+use scree_tests::{config_file, rel, scene, touching_pairs};
 
 fn drum(config: &scree_config::SceneConfig) -> &DrumScene {
     config
@@ -62,16 +62,7 @@ fn the_largest_paper_drum_fills_without_overlaps() {
     };
     let mut list = NeighborList::default();
     list.rebuild(&mut particles, &bp);
-    let overlaps = (0..list.len())
-        .filter(|&k| {
-            let (a, b) = (
-                particles.position[list.i[k] as usize],
-                particles.position[list.j[k] as usize],
-            );
-            (a.truncate() - b.truncate()).length() < a.w + b.w
-        })
-        .count();
-    assert_eq!(overlaps, 0);
+    assert_eq!(touching_pairs(&particles, &list), 0);
 }
 
 /// The seeded small drum of `configs/drum/small.toml`, run once for all the tests below.

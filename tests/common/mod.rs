@@ -37,6 +37,19 @@ pub fn impact(text: &str, overrides: &[&str]) -> ImpactReport {
         .unwrap_or_else(|e| panic!("impact failed: {e}"))
 }
 
+/// Number of the list's candidate pairs whose spheres overlap.
+pub fn touching_pairs(particles: &Particles, list: &scree_broadphase::NeighborList) -> usize {
+    (0..list.len())
+        .filter(|&k| {
+            let (a, b) = (
+                particles.position[list.i[k] as usize],
+                particles.position[list.j[k] as usize],
+            );
+            (a.truncate() - b.truncate()).length() < a.w + b.w
+        })
+        .count()
+}
+
 /// Relative difference |a − b|/|b|.
 pub fn rel(a: f64, b: f64) -> f64 {
     ((a - b) / b).abs()

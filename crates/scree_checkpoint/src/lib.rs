@@ -122,31 +122,23 @@ impl Checkpoint {
         if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
             return Err(CheckpointError::NotACheckpoint { path });
         }
-        let word = |at: usize, n: usize| -> Option<&[u8]> { bytes.get(at..at + n) };
         let found_len = bytes.len() as u64;
         let truncated = |expected| CheckpointError::Truncated {
             path: path.clone(),
             expected,
             found: found_len,
         };
-        let version = u32::from_le_bytes(
-            word(8, 4)
-                .ok_or_else(|| truncated(HEADER as u64))?
-                .try_into()
-                .expect("4 bytes"),
-        );
+        let (Some(version), Some(body_len)) = (le_bytes::<4>(bytes, 8), le_bytes::<8>(bytes, 12))
+        else {
+            return Err(truncated(HEADER as u64));
+        };
+        let (version, body_len) = (u32::from_le_bytes(version), u64::from_le_bytes(body_len));
         if version != FORMAT_VERSION {
             return Err(CheckpointError::Version {
                 path,
                 found: version,
             });
         }
-        let body_len = u64::from_le_bytes(
-            word(12, 8)
-                .ok_or_else(|| truncated(HEADER as u64))?
-                .try_into()
-                .expect("8 bytes"),
-        );
         let expected = (HEADER as u64).saturating_add(body_len).saturating_add(4);
         if found_len < expected {
             return Err(truncated(expected));
@@ -158,7 +150,7 @@ impl Checkpoint {
             });
         }
         let end = HEADER + body_len as usize;
-        let stored = u32::from_le_bytes(bytes[end..end + 4].try_into().expect("4 bytes"));
+        let stored = u32::from_le_bytes(le_bytes::<4>(bytes, end).expect("length checked above"));
         let computed = crc32fast::hash(&bytes[MAGIC.len()..end]);
         if stored != computed {
             return Err(CheckpointError::Corrupt {
@@ -204,6 +196,11 @@ impl Checkpoint {
         })?;
         Ok(bytes.len() as u64)
     }
+}
+
+/// The `N` bytes of `bytes` at `at`, if there are that many.
+fn le_bytes<const N: usize>(bytes: &[u8], at: usize) -> Option<[u8; N]> {
+    bytes.get(at..at + N)?.try_into().ok()
 }
 
 /// Where [`Checkpoint::write`] keeps the checkpoint it replaces: `<path>.prev`.
