@@ -8,7 +8,8 @@
 //! - The rules themselves, asserted directly on the manifest's system names: a frictionless law
 //!   keeps no tangential history (no `carry_pair_history`, no `permute_wall_history`, the normal-
 //!   only kernel) and integrates rotation only for rolling friction; μr = 0 instantiates the
-//!   gather and wall systems with `false` and `integrate_rotation<false>` (or none); a scene
+//!   contact, gather and wall systems with `NoRolling` and `integrate_rotation<false>` (or none),
+//!   and what is integrated follows from what the installed kernels produce; a scene
 //!   without walls has no `compute_wall_forces`; `advance_walls` only when a wall's surface moves.
 
 use std::path::{Path, PathBuf};
@@ -118,10 +119,15 @@ fn frictionless_laws_keep_no_tangential_history() {
                     || n.starts_with("permute_wall_history")),
                 "{n:?}"
             );
+            let rolling_model = if rolling == "0.0" {
+                "NoRolling"
+            } else {
+                "OwnSpinCap"
+            };
             assert!(has(
                 &s,
                 StepSystems::Contact,
-                &format!("compute_pair_forces<{kernel}>")
+                &format!("compute_pair_forces<{kernel}, {rolling_model}>")
             ));
             // Rotation is integrated only when rolling friction makes torques.
             let rotation = n.iter().any(|n| n.starts_with("integrate_rotation"));
@@ -141,7 +147,7 @@ fn frictionless_laws_keep_no_tangential_history() {
 }
 
 #[test]
-fn zero_rolling_friction_instantiates_the_false_systems() {
+fn zero_rolling_friction_installs_no_rolling_model() {
     let wall = config_file("impact/base_wall.toml");
     let linear = config_file("impact/linear_wall.toml");
     for text in [&wall, &linear] {
@@ -163,10 +169,13 @@ fn zero_rolling_friction_instantiates_the_false_systems() {
                 .filter(|n| n.starts_with("compute_wall_forces"))
                 .collect();
             assert!(
-                gather.len() == 1 && gather[0].ends_with(", false>"),
+                gather.len() == 1 && gather[0].ends_with(", NoRolling>"),
                 "{n:?}"
             );
-            assert!(walls.len() == 1 && walls[0].ends_with(", false>"), "{n:?}");
+            assert!(
+                walls.len() == 1 && walls[0].ends_with(", NoRolling>"),
+                "{n:?}"
+            );
             let rot: Vec<_> = n
                 .iter()
                 .filter(|n| n.starts_with("integrate_rotation"))
@@ -176,16 +185,16 @@ fn zero_rolling_friction_instantiates_the_false_systems() {
                 None => assert!(rot.is_empty(), "{n:?}"),
             }
         }
-        // And μr > 0 gives the `true` systems.
+        // And μr > 0 gives the systems of the law's rolling model (own spin, capped).
         let s = systems(text, &["contact.rolling_friction=0.002"]);
         let n = names(&s);
         assert!(
             n.iter()
-                .any(|n| n.starts_with("gather_pair_loads") && n.ends_with(", true>"))
+                .any(|n| n.starts_with("gather_pair_loads") && n.ends_with(", OwnSpinCap>"))
         );
         assert!(
             n.iter()
-                .any(|n| n.starts_with("compute_wall_forces") && n.ends_with(", true>"))
+                .any(|n| n.starts_with("compute_wall_forces") && n.ends_with(", OwnSpinCap>"))
         );
         assert!(n.contains(&"integrate_rotation<true>"), "{n:?}");
     }
@@ -239,4 +248,77 @@ fn only_a_moving_wall_surface_is_advanced() {
     let moving = plate("motion = { velocity = [0.0, 0.1, 0.0] }\n");
     let s = systems(&moving, &[]);
     assert!(has(&s, StepSystems::Wall, "advance_walls"), "{s:?}");
+}
+
+/// A law whose kernel makes tangential forces while its config reports μ = 0 and μr = 0: what is
+/// integrated must follow the kernel, not the report.
+mod misreporting {
+    use scree_contact::{
+        ContactForce, ContactLaw, ContactPoint, InstalledLaw, LawBundle, NoRolling, PairKernel,
+    };
+    use scree_core::{ConfigResult, Real, Vec3};
+
+    /// A constant tangential force of 1 mN along x on every touching contact, plus a stiff spring.
+    #[derive(Debug, Clone, Copy)]
+    pub struct Sideways;
+
+    impl PairKernel for Sideways {
+        type History = ();
+        const HAS_TANGENTIAL: bool = true;
+        fn force(&self, c: &ContactPoint, _: &mut (), _dt: Real) -> ContactForce {
+            let t = Vec3::X - Vec3::X.dot(c.normal) * c.normal;
+            ContactForce {
+                normal: 1e5 * c.overlap,
+                tangential: 1e-3 * t,
+            }
+        }
+    }
+
+    #[derive(Debug, serde::Serialize, serde::Deserialize)]
+    pub struct Misreporting {}
+
+    #[typetag::serde(name = "test_misreporting")]
+    impl ContactLaw for Misreporting {
+        fn validate(&self) -> ConfigResult<Vec<String>> {
+            Ok(Vec::new())
+        }
+        fn sliding_friction(&self) -> Real {
+            0.0
+        }
+        fn rolling_friction(&self) -> Real {
+            0.0
+        }
+        fn collision_time(&self, _m: Real, _r: Real, _v: Real) -> Real {
+            1e-3
+        }
+        fn elastic_properties(&self) -> Option<(Real, Real)> {
+            None
+        }
+        fn build(&self) -> ConfigResult<Box<dyn InstalledLaw>> {
+            Ok(Box::new(LawBundle {
+                pair: Sideways,
+                wall: Sideways,
+                pair_rolling: NoRolling,
+                wall_rolling: NoRolling,
+            }))
+        }
+    }
+}
+
+#[test]
+fn what_is_integrated_follows_the_installed_kernels() {
+    let mut config = scene(&config_file("impact/base_pair.toml"), &[]);
+    config.contact = Box::new(misreporting::Misreporting {});
+    let mut sim = Simulation::new(&config).unwrap();
+    let n = names(&sim.manifest().systems).join(" ");
+    assert!(n.contains("integrate_rotation<false>"), "{n}");
+    // The tangential force's torque turns the spheres: their spin is integrated.
+    sim.run(20_000);
+    let spin = sim
+        .particles()
+        .angular_velocity
+        .iter()
+        .map(|w| w.truncate().length())
+        .fold(0.0, f64::max);
+    assert!(spin > 0.0, "no spin after the impact");
 }

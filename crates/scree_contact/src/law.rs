@@ -3,7 +3,8 @@ use std::fmt;
 use bevy_ecs::prelude::World;
 use scree_core::{ConfigResult, Real, StepSchedule, StepSystems, register_state};
 
-use crate::kernel::{ContactForce, ContactPoint, PairKernel};
+use crate::kernel::{ContactForce, ContactPoint, NormalForce, NormalOnly, PairKernel};
+use crate::rolling::{NoRolling, RollingResistance};
 use crate::systems::{
     Kernels, PairHistory, PairLoads, WallHistory, carry_pair_history, compute_pair_forces,
     compute_wall_forces, gather_pair_loads, permute_wall_history,
@@ -69,10 +70,28 @@ pub struct SceneNeeds {
     pub walls: usize,
 }
 
+/// What the installed kernels produce, which decides what the integrator integrates: the one
+/// source of truth for it, read off the kernel and rolling types rather than declared.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct KernelOutputs {
+    /// The kernels make contact torques (tangential forces or pair rolling torques): spins are
+    /// integrated.
+    pub torques: bool,
+    /// The rolling model gives magnitudes against each sphere's own spin, which the integrator
+    /// applies and caps.
+    pub spin_capped_rolling: bool,
+}
+
 /// A built law, ready to add its systems to the schedule.
 pub trait InstalledLaw: Send + Sync {
-    /// Inserts the law's resources and adds its monomorphised systems.
-    fn install(self: Box<Self>, builder: &mut StepSchedule, world: &mut World, needs: SceneNeeds);
+    /// Inserts the law's resources and adds its monomorphised systems; returns what they
+    /// produce.
+    fn install(
+        self: Box<Self>,
+        builder: &mut StepSchedule,
+        world: &mut World,
+        needs: SceneNeeds,
+    ) -> KernelOutputs;
 
     /// A probe evaluating the particle–particle kernel with its own history (tests and tools;
     /// not the hot path).
@@ -104,52 +123,116 @@ impl<K: PairKernel> ContactProbe for Probe<K> {
     }
 }
 
-/// The kernels of a built law: what [`ContactLaw::build`] returns for a kernel type `K`.
+/// The kernels of a built law: what [`ContactLaw::build`] returns for a kernel type `K` and a
+/// rolling model `R` (see [`crate::rolling`]). [`LawBundle::boxed`] picks the frictionless and
+/// rolling-free variants a scene needs.
 #[derive(Debug, Clone, Copy)]
-pub struct LawBundle<K: PairKernel> {
+pub struct LawBundle<K: PairKernel, R: RollingResistance = NoRolling> {
     /// Kernel of particle–particle contacts.
     pub pair: K,
     /// Kernel of particle–wall contacts (wall: infinite radius and mass).
     pub wall: K,
-    /// Rolling friction coefficient μr, dimensionless (0: no rolling code).
-    pub rolling_friction: Real,
+    /// Rolling resistance of particle–particle contacts.
+    pub pair_rolling: R,
+    /// Rolling resistance of particle–wall contacts.
+    pub wall_rolling: R,
 }
 
-impl<K: PairKernel> InstalledLaw for LawBundle<K> {
-    fn install(self: Box<Self>, builder: &mut StepSchedule, world: &mut World, needs: SceneNeeds) {
+/// What a law gives [`LawBundle::boxed`]: its full kernels, and its rolling model for pairs and
+/// walls (`None` for μr = 0).
+#[derive(Debug, Clone, Copy)]
+pub struct LawParts<K, R> {
+    /// Kernel of particle–particle contacts, with friction.
+    pub pair: K,
+    /// Kernel of particle–wall contacts, with friction.
+    pub wall: K,
+    /// Whether the kernels' sliding friction is nonzero for pairs or walls; `false` installs
+    /// the frictionless [`NormalOnly`] kernels of their normal parts.
+    pub friction: bool,
+    /// Rolling resistance of pairs and walls; `None` installs no rolling code.
+    pub rolling: Option<(R, R)>,
+}
+
+impl<K, R> LawParts<K, R>
+where
+    K: PairKernel + HasNormal,
+    R: RollingResistance,
+{
+    /// The bundle the scene needs: the full kernels with friction, else [`NormalOnly`] of their
+    /// normal parts (no history, no tangential force); the rolling model when there is one,
+    /// else [`NoRolling`]. The one place where a law's parameters choose its systems.
+    pub fn boxed(self) -> Box<dyn InstalledLaw> {
+        match (self.friction, self.rolling) {
+            (true, Some((pr, wr))) => Box::new(LawBundle {
+                pair: self.pair,
+                wall: self.wall,
+                pair_rolling: pr,
+                wall_rolling: wr,
+            }),
+            (true, None) => Box::new(LawBundle {
+                pair: self.pair,
+                wall: self.wall,
+                pair_rolling: NoRolling,
+                wall_rolling: NoRolling,
+            }),
+            (false, Some((pr, wr))) => Box::new(LawBundle {
+                pair: NormalOnly(self.pair.normal_part()),
+                wall: NormalOnly(self.wall.normal_part()),
+                pair_rolling: pr,
+                wall_rolling: wr,
+            }),
+            (false, None) => Box::new(LawBundle {
+                pair: NormalOnly(self.pair.normal_part()),
+                wall: NormalOnly(self.wall.normal_part()),
+                pair_rolling: NoRolling,
+                wall_rolling: NoRolling,
+            }),
+        }
+    }
+}
+
+/// A full kernel whose normal force can run on its own (as [`NormalOnly`]).
+pub trait HasNormal {
+    /// The normal-force part.
+    type Normal: NormalForce;
+    /// The kernel's normal part.
+    fn normal_part(&self) -> Self::Normal;
+}
+
+impl<K: PairKernel, R: RollingResistance> InstalledLaw for LawBundle<K, R> {
+    fn install(
+        self: Box<Self>,
+        builder: &mut StepSchedule,
+        world: &mut World,
+        needs: SceneNeeds,
+    ) -> KernelOutputs {
         let keeps_history = std::mem::size_of::<K::History>() > 0;
-        let rolling = self.rolling_friction > 0.0;
-        world.insert_resource(Kernels::<K> {
+        world.insert_resource(Kernels::<K, R> {
             pair: self.pair,
             wall: self.wall,
-            rolling_friction: self.rolling_friction,
+            pair_rolling: self.pair_rolling,
+            wall_rolling: self.wall_rolling,
         });
         world.insert_resource(PairLoads::default());
         world.insert_resource(PairHistory::<K>::default());
         register_state::<PairLoads>(world, "contact.pair_loads");
         if keeps_history {
             register_state::<PairHistory<K>>(world, "contact.pair_history");
-        }
-        if keeps_history {
             builder.add(StepSystems::Broadphase, carry_pair_history::<K>);
         }
-        builder.add(StepSystems::Contact, compute_pair_forces::<K>);
-        if rolling {
-            builder.add(StepSystems::Contact, gather_pair_loads::<K, true>);
-        } else {
-            builder.add(StepSystems::Contact, gather_pair_loads::<K, false>);
-        }
+        builder.add(StepSystems::Contact, compute_pair_forces::<K, R>);
+        builder.add(StepSystems::Contact, gather_pair_loads::<K, R>);
         if needs.walls > 0 {
             world.insert_resource(WallHistory::<K>::default());
             if keeps_history {
                 register_state::<WallHistory<K>>(world, "contact.wall_history");
                 builder.add(StepSystems::Broadphase, permute_wall_history::<K>);
             }
-            if rolling {
-                builder.add(StepSystems::Wall, compute_wall_forces::<K, true>);
-            } else {
-                builder.add(StepSystems::Wall, compute_wall_forces::<K, false>);
-            }
+            builder.add(StepSystems::Wall, compute_wall_forces::<K, R>);
+        }
+        KernelOutputs {
+            torques: K::HAS_TANGENTIAL || R::PAIR_TORQUE,
+            spin_capped_rolling: R::SPIN_CAP,
         }
     }
 

@@ -18,12 +18,15 @@
 
 mod kernel;
 mod law;
+pub mod rolling;
 mod systems;
 
 pub use kernel::{ContactForce, ContactPoint, NormalForce, NormalOnly, PairKernel, check_friction};
 pub use law::{
-    ContactLaw, ContactProbe, InstalledLaw, LawBundle, LawRegistration, SceneNeeds, registered_laws,
+    ContactLaw, ContactProbe, HasNormal, InstalledLaw, KernelOutputs, LawBundle, LawParts,
+    LawRegistration, SceneNeeds, registered_laws,
 };
+pub use rolling::{NoRolling, OwnSpinCap, RelativeSpin, RollingContact, RollingResistance};
 pub use systems::{
     PairHistory, PairLoads, WallHistory, carry_pair_history, compute_pair_forces,
     compute_wall_forces, gather_pair_loads, permute_wall_history,

@@ -11,6 +11,7 @@ use scree_core::{Loads, Particles, Real, SimClock, Vec3, Vec4, items_per_task};
 use scree_walls::Walls;
 
 use crate::kernel::{ContactPoint, PairKernel};
+use crate::rolling::{RollingContact, RollingResistance};
 
 /// Pair loops run as one task below this many pairs, else in tasks of [`PAIRS_PER_TASK`].
 const PARALLEL_PAIRS: usize = 16384;
@@ -21,15 +22,17 @@ const PARALLEL_PARTICLES: usize = 4096;
 /// Particles per rayon task of a parallel gather or wall loop.
 const PARTICLES_PER_TASK: usize = 1024;
 
-/// The kernels of the installed law.
+/// The kernels of the installed law and its rolling resistance.
 #[derive(Resource, Debug, Clone, Copy)]
-pub struct Kernels<K: PairKernel> {
+pub struct Kernels<K: PairKernel, R: RollingResistance> {
     /// Kernel of particle–particle contacts.
     pub pair: K,
     /// Kernel of particle–wall contacts.
     pub wall: K,
-    /// Rolling friction coefficient μr, dimensionless.
-    pub rolling_friction: Real,
+    /// Rolling resistance of particle–particle contacts.
+    pub pair_rolling: R,
+    /// Rolling resistance of particle–wall contacts.
+    pub wall_rolling: R,
 }
 
 /// Contact history of every candidate pair, parallel to the [`NeighborList`]'s pairs.
@@ -72,6 +75,9 @@ pub struct PairLoads {
     /// F_t × n, N (xyz), and half the overlap δn/2, m (w): the torque on i is (R_i − δn/2)
     /// times it, and so is the torque on j with R_j. Empty for laws without tangential force.
     pub torque_arm: Vec<Vec4>,
+    /// Rolling-resistance torque on i, N·m (xyz; j receives the opposite); w unused. Empty
+    /// unless the rolling model gives pair torques.
+    pub rolling: Vec<Vec4>,
 }
 
 /// Carries each pair's history over a neighbour-list rebuild (matched by stable ids).
@@ -110,58 +116,86 @@ pub fn permute_wall_history<K: PairKernel>(
         .collect();
 }
 
-/// Computes the force of every candidate pair with the law's kernel, in parallel over pairs.
-pub fn compute_pair_forces<K: PairKernel>(
+/// Computes the force of every candidate pair with the law's kernel (and the rolling torque,
+/// for pair-torque models), in parallel over pairs, in tasks of a size fixed by the pair count
+/// (so the result does not depend on the thread count).
+pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
     particles: Res<Particles>,
     list: Res<NeighborList>,
-    kernels: Res<Kernels<K>>,
+    kernels: Res<Kernels<K, R>>,
     clock: Res<SimClock>,
     mut history: ResMut<PairHistory<K>>,
     mut out: ResMut<PairLoads>,
 ) {
     let n = list.i.len();
     history.history.resize(n, K::History::default());
-    out.force.resize(n, Vec4::ZERO);
-    let (kernel, dt) = (kernels.pair, clock.dt);
-    let p = &*particles;
-    let l = &*list;
-    let PairLoads { force, torque_arm } = &mut *out;
-    if K::HAS_TANGENTIAL {
-        torque_arm.resize(n, Vec4::ZERO);
-        force
-            .par_iter_mut()
-            .zip(torque_arm.par_iter_mut())
-            .zip(history.history.par_iter_mut())
-            .with_min_len(items_per_task(n, PARALLEL_PAIRS, PAIRS_PER_TASK))
-            .enumerate()
-            .for_each(|(k, ((f, t), h))| {
-                let (fk, tk) = pair_force(&kernel, p, l, k, h, dt);
-                *f = fk;
-                *t = tk;
-            });
+    let PairLoads {
+        force,
+        torque_arm,
+        rolling,
+    } = &mut *out;
+    force.resize(n, Vec4::ZERO);
+    torque_arm.resize(if K::HAS_TANGENTIAL { n } else { 0 }, Vec4::ZERO);
+    rolling.resize(if R::PAIR_TORQUE { n } else { 0 }, Vec4::ZERO);
+    let (kernels, dt) = (*kernels, clock.dt);
+    let (p, l) = (&*particles, &*list);
+    let task = items_per_task(n, PARALLEL_PAIRS, PAIRS_PER_TASK);
+    // Optional outputs split into the same tasks as the forces (absent ones as `None`).
+    let tasks = n.div_ceil(task);
+    let (arms, rolls) = (
+        optional_chunks(torque_arm, task, tasks),
+        optional_chunks(rolling, task, tasks),
+    );
+    force
+        .par_chunks_mut(task)
+        .zip(history.history.par_chunks_mut(task))
+        .zip(arms.into_par_iter().zip(rolls.into_par_iter()))
+        .enumerate()
+        .for_each(|(t, ((f, h), (mut arm, mut roll)))| {
+            for (local, (f, h)) in f.iter_mut().zip(h.iter_mut()).enumerate() {
+                let r = pair_force(&kernels, p, l, t * task + local, h, dt);
+                *f = r.force;
+                if let Some(a) = arm.as_deref_mut() {
+                    a[local] = r.torque_arm;
+                }
+                if let Some(q) = roll.as_deref_mut() {
+                    q[local] = r.rolling.extend(0.0);
+                }
+            }
+        });
+}
+
+/// `v` in chunks of `task`, or `tasks` times `None` when `v` is empty (an output the law
+/// does not produce).
+fn optional_chunks(v: &mut [Vec4], task: usize, tasks: usize) -> Vec<Option<&mut [Vec4]>> {
+    if v.is_empty() {
+        (0..tasks).map(|_| None).collect()
     } else {
-        force
-            .par_iter_mut()
-            .zip(history.history.par_iter_mut())
-            .with_min_len(items_per_task(n, PARALLEL_PAIRS, PAIRS_PER_TASK))
-            .enumerate()
-            .for_each(|(k, (f, h))| *f = pair_force(&kernel, p, l, k, h, dt).0);
+        v.chunks_mut(task).map(Some).collect()
     }
 }
 
-/// Force of pair `k` on its particle i (w = |F_n|) and its F_t × n (w = δn/2, m).
+/// What one pair contributes: see [`PairLoads`].
+struct PairResult {
+    force: Vec4,
+    torque_arm: Vec4,
+    rolling: Vec3,
+}
+
+/// Force of pair `k` on its particle i (w = |F_n|), its F_t × n (w = δn/2, m) and its rolling
+/// torque on i.
 ///
 /// The contact point is the middle of the overlap, at R − δn/2 from each centre: the lever arms
 /// then add up to the centre distance, so a touching pair in rigid rotation has zero slip.
 #[inline(always)]
-fn pair_force<K: PairKernel>(
-    kernel: &K,
+fn pair_force<K: PairKernel, R: RollingResistance>(
+    kernels: &Kernels<K, R>,
     p: &Particles,
     list: &NeighborList,
     k: usize,
     history: &mut K::History,
     dt: Real,
-) -> (Vec4, Vec4) {
+) -> PairResult {
     let (a, b) = (list.i[k] as usize, list.j[k] as usize);
     let (pa, pb) = (p.position[a], p.position[b]);
     let mut d = pa.truncate() - pb.truncate();
@@ -173,51 +207,71 @@ fn pair_force<K: PairKernel>(
     let dist2 = d.length_squared();
     if dist2 >= reach * reach {
         *history = K::History::default();
-        return (Vec4::ZERO, Vec4::ZERO);
+        return PairResult {
+            force: Vec4::ZERO,
+            torque_arm: Vec4::ZERO,
+            rolling: Vec3::ZERO,
+        };
     }
     let dist = dist2.sqrt();
     let normal = d / dist;
     let overlap = reach - dist;
     let half = 0.5 * overlap;
     let (va, vb) = (p.velocity[a], p.velocity[b]);
+    let (wa, wb) = (p.angular_velocity[a], p.angular_velocity[b]);
     let mut velocity = va.truncate() - vb.truncate();
     if K::HAS_TANGENTIAL {
-        let spin = (ra - half) * p.angular_velocity[a].truncate()
-            + (rb - half) * p.angular_velocity[b].truncate();
+        let spin = (ra - half) * wa.truncate() + (rb - half) * wb.truncate();
         velocity -= spin.cross(normal);
     }
     // Inverse masses are stored: m* = 1 / (1/m_a + 1/m_b).
+    let effective_radius = ra * rb / reach;
     let contact = ContactPoint {
         normal,
         overlap,
         velocity,
-        effective_radius: ra * rb / reach,
+        effective_radius,
         effective_mass: 1.0 / (va.w + vb.w),
     };
-    let f = kernel.force(&contact, history, dt);
+    let f = kernels.pair.force(&contact, history, dt);
     let total = f.normal * normal + f.tangential;
-    (
-        total.extend(f.normal.abs()),
-        f.tangential.cross(normal).extend(half),
-    )
+    let rolling = if R::PAIR_TORQUE {
+        kernels.pair_rolling.pair_torque(&RollingContact {
+            normal,
+            relative_spin: wa.truncate() - wb.truncate(),
+            normal_force: f.normal.abs(),
+            effective_radius,
+            radius: ra,
+            inverse_inertia: wa.w + wb.w,
+            dt,
+        })
+    } else {
+        Vec3::ZERO
+    };
+    PairResult {
+        force: total.extend(f.normal.abs()),
+        torque_arm: f.tangential.cross(normal).extend(half),
+        rolling,
+    }
 }
 
 /// Sums the pair results per particle into [`Loads`] (overwriting them), in a fixed order.
-pub fn gather_pair_loads<K: PairKernel, const ROLLING: bool>(
+pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
     particles: Res<Particles>,
     list: Res<NeighborList>,
     pairs: Res<PairLoads>,
-    kernels: Res<Kernels<K>>,
+    kernels: Res<Kernels<K, R>>,
     mut loads: ResMut<Loads>,
 ) {
     let n = particles.len();
     let Loads { force, torque } = &mut *loads;
     force.resize(n, Vec4::ZERO);
     torque.resize(n, Vec4::ZERO);
-    let mu_r = kernels.rolling_friction;
+    let rolling_model = kernels.pair_rolling;
     let l = &*list;
     let pf = &pairs.force;
     let pt = &pairs.torque_arm;
+    let pr = &pairs.rolling;
     let pos = &particles.position;
     force
         .par_iter_mut()
@@ -243,15 +297,33 @@ pub fn gather_pair_loads<K: PairKernel, const ROLLING: bool>(
             let mut tsum = Vec3::ZERO;
             if K::HAS_TANGENTIAL {
                 let lever = |q: Vec4| (radius - q.w) * q.truncate();
-                for k in own {
+                for k in own.clone() {
                     tsum += lever(pt[k]);
                 }
                 for &k in other {
                     tsum += lever(pt[k as usize]);
                 }
             }
-            let rolling = if ROLLING {
-                mu_r * radius * normal_sum
+            if R::PAIR_TORQUE {
+                for k in own.clone() {
+                    tsum += pr[k].truncate();
+                }
+                for &k in other {
+                    tsum -= pr[k as usize].truncate();
+                }
+            }
+            // Own-spin models scale with the sum of the normal forces: one evaluation per
+            // particle instead of one per contact.
+            let rolling = if R::SPIN_CAP {
+                rolling_model.own_spin_magnitude(&RollingContact {
+                    normal: Vec3::ZERO,
+                    relative_spin: Vec3::ZERO,
+                    normal_force: normal_sum,
+                    effective_radius: radius,
+                    radius,
+                    inverse_inertia: 0.0,
+                    dt: 0.0,
+                })
             } else {
                 0.0
             };
@@ -260,10 +332,10 @@ pub fn gather_pair_loads<K: PairKernel, const ROLLING: bool>(
 }
 
 /// Adds the particle–wall contact forces to [`Loads`], in parallel over particles.
-pub fn compute_wall_forces<K: PairKernel, const ROLLING: bool>(
+pub fn compute_wall_forces<K: PairKernel, R: RollingResistance>(
     particles: Res<Particles>,
     walls: Res<Walls>,
-    kernels: Res<Kernels<K>>,
+    kernels: Res<Kernels<K, R>>,
     clock: Res<SimClock>,
     mut history: ResMut<WallHistory<K>>,
     mut loads: ResMut<Loads>,
@@ -271,7 +343,7 @@ pub fn compute_wall_forces<K: PairKernel, const ROLLING: bool>(
     let nw = walls.walls.len();
     let n = particles.len();
     history.history.resize(n * nw, K::History::default());
-    let (kernel, mu_r, dt) = (kernels.wall, kernels.rolling_friction, clock.dt);
+    let (kernel, rolling_model, dt) = (kernels.wall, kernels.wall_rolling, clock.dt);
     let p = &*particles;
     let walls = &walls.walls;
     let Loads { force, torque } = &mut *loads;
@@ -308,8 +380,22 @@ pub fn compute_wall_forces<K: PairKernel, const ROLLING: bool>(
                 if K::HAS_TANGENTIAL {
                     *t += (lever * cf.tangential.cross(c.normal)).extend(0.0);
                 }
-                if ROLLING {
-                    t.w += mu_r * r * cf.normal.abs();
+                if R::SPIN_CAP || R::PAIR_TORQUE {
+                    let w = p.angular_velocity[s];
+                    let c = RollingContact {
+                        normal: c.normal,
+                        relative_spin: w.truncate() - wall.motion.angular_velocity,
+                        normal_force: cf.normal.abs(),
+                        effective_radius: r,
+                        radius: r,
+                        inverse_inertia: w.w,
+                        dt,
+                    };
+                    if R::SPIN_CAP {
+                        t.w += rolling_model.own_spin_magnitude(&c);
+                    } else {
+                        *t += rolling_model.pair_torque(&c).extend(0.0);
+                    }
                 }
             }
         });

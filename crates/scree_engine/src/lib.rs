@@ -102,19 +102,18 @@ impl Simulation {
         register_state::<Loads>(&mut world, "loads");
 
         scree_broadphase::install(&mut schedule, &mut world, broadphase);
-        law.install(&mut schedule, &mut world, SceneNeeds { walls: walls.len() });
+        let outputs = law.install(&mut schedule, &mut world, SceneNeeds { walls: walls.len() });
         if walls.iter().any(|w| w.geometry_moves()) {
             schedule.add(StepSystems::Wall, advance_walls);
         }
         world.insert_resource(Walls { walls });
         register_state::<Walls>(&mut world, "walls");
-        let torques =
-            config.contact.sliding_friction() > 0.0 || config.contact.rolling_friction() > 0.0;
+        // What is integrated follows from what the installed kernels produce.
         scree_integrate::install(
             &mut schedule,
             IntegrateNeeds {
-                rotation: torques,
-                rolling: config.contact.rolling_friction() > 0.0,
+                rotation: outputs.torques,
+                rolling: outputs.spin_capped_rolling,
             },
         );
         schedule.add(StepSystems::Integrate, advance_clock);

@@ -1,6 +1,6 @@
 //! Pure force functions of the law; no ECS, no allocation.
 
-use scree_contact::{ContactForce, ContactPoint, NormalForce, PairKernel};
+use scree_contact::{ContactForce, ContactPoint, HasNormal, NormalForce, PairKernel};
 use scree_core::{Real, Vec3};
 
 /// Linear spring and dashpot along the normal: the whole law when μ = 0.
@@ -30,6 +30,13 @@ pub struct LinearKernel {
     pub tangential_stiffness: Real,
     /// Sliding friction coefficient μ, dimensionless.
     pub sliding_friction: Real,
+}
+
+impl HasNormal for LinearKernel {
+    type Normal = LinearNormalKernel;
+    fn normal_part(&self) -> LinearNormalKernel {
+        self.normal
+    }
 }
 
 impl PairKernel for LinearKernel {

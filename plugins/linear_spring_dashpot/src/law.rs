@@ -1,5 +1,5 @@
 use scree_contact::{
-    ContactLaw, InstalledLaw, LawBundle, LawRegistration, NormalOnly, check_friction,
+    ContactLaw, InstalledLaw, LawParts, LawRegistration, OwnSpinCap, check_friction,
 };
 use scree_core::{ConfigError, ConfigResult, PI, Real};
 use serde::{Deserialize, Serialize};
@@ -82,26 +82,22 @@ impl ContactLaw for LinearSpringDashpot {
     }
 
     fn build(&self) -> ConfigResult<Box<dyn InstalledLaw>> {
-        let normal = self.normal_kernel();
-        Ok(if self.sliding_friction > 0.0 {
-            let k = LinearKernel {
-                normal,
-                tangential_stiffness: self
-                    .tangential_stiffness
-                    .unwrap_or(2.0 / 7.0 * self.normal_stiffness),
-                sliding_friction: self.sliding_friction,
-            };
-            Box::new(LawBundle {
-                pair: k,
-                wall: k,
-                rolling_friction: self.rolling_friction,
-            })
-        } else {
-            Box::new(LawBundle {
-                pair: NormalOnly(normal),
-                wall: NormalOnly(normal),
-                rolling_friction: self.rolling_friction,
-            })
-        })
+        let k = LinearKernel {
+            normal: self.normal_kernel(),
+            tangential_stiffness: self
+                .tangential_stiffness
+                .unwrap_or(2.0 / 7.0 * self.normal_stiffness),
+            sliding_friction: self.sliding_friction,
+        };
+        let rolling = OwnSpinCap {
+            coefficient: self.rolling_friction,
+        };
+        Ok(LawParts {
+            pair: k,
+            wall: k,
+            friction: self.sliding_friction > 0.0,
+            rolling: (self.rolling_friction > 0.0).then_some((rolling, rolling)),
+        }
+        .boxed())
     }
 }

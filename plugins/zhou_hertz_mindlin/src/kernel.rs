@@ -1,6 +1,6 @@
 //! Pure force functions of the law; no ECS, no allocation. The CPU systems call them per contact.
 
-use scree_contact::{ContactForce, ContactPoint, NormalForce, PairKernel};
+use scree_contact::{ContactForce, ContactPoint, HasNormal, NormalForce, PairKernel};
 use scree_core::{Real, Vec3};
 
 /// Hertz normal force with Zhou's viscous damping (eq. 3): the whole law when μ = 0.
@@ -81,6 +81,13 @@ impl ZhouKernel {
         };
         history.0 = ds;
         -magnitude * dir
+    }
+}
+
+impl HasNormal for ZhouKernel {
+    type Normal = ZhouNormalKernel;
+    fn normal_part(&self) -> ZhouNormalKernel {
+        self.normal
     }
 }
 

@@ -1,5 +1,5 @@
 use scree_contact::{
-    ContactLaw, InstalledLaw, LawBundle, LawRegistration, NormalOnly, check_friction,
+    ContactLaw, InstalledLaw, LawParts, LawRegistration, OwnSpinCap, check_friction,
 };
 use scree_core::{ConfigError, ConfigResult, Real, format_number};
 use serde::{Deserialize, Serialize};
@@ -152,19 +152,16 @@ impl ContactLaw for ZhouHertzMindlin {
         let wall = self.wall.map_or(pair, |w| {
             self.kernel_against(w.young_modulus, w.poisson_ratio)
         });
-        Ok(if self.sliding_friction > 0.0 {
-            Box::new(LawBundle {
-                pair,
-                wall,
-                rolling_friction: self.rolling_friction,
-            })
-        } else {
-            Box::new(LawBundle {
-                pair: NormalOnly(pair.normal),
-                wall: NormalOnly(wall.normal),
-                rolling_friction: self.rolling_friction,
-            })
-        })
+        let rolling = OwnSpinCap {
+            coefficient: self.rolling_friction,
+        };
+        Ok(LawParts {
+            pair,
+            wall,
+            friction: self.sliding_friction > 0.0,
+            rolling: (self.rolling_friction > 0.0).then_some((rolling, rolling)),
+        }
+        .boxed())
     }
 }
 
