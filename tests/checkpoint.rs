@@ -14,6 +14,7 @@ use scree_config::SceneConfig;
 use scree_core::capture_state;
 use scree_engine::Simulation;
 use scree_scenes::DrumScene;
+use scree_scenes::drum::run::DrumSampler;
 use scree_tests::{config_file, scene, touching_pairs};
 
 /// The small drum, re-sorting every 2 rebuilds so that re-sorts happen within a few hundred
@@ -25,9 +26,12 @@ fn config() -> SceneConfig {
     )
 }
 
-/// The drum turning at full speed from the start, as a run's shell and plates turn.
+/// The drum turning at full speed from the start, as a run's shell and plates turn, with its
+/// sampler recording the flow state every 50 steps and averaging the field.
 fn turning_drum(config: &SceneConfig) -> Simulation {
     let mut sim = Simulation::new(config).unwrap();
+    sim.set_sample_interval(50);
+    sim.world.resource_mut::<DrumSampler>().averaging = true;
     let drum = config.scene.as_any().downcast_ref::<DrumScene>().unwrap();
     let omega = drum.omega_z();
     for w in sim
@@ -110,6 +114,11 @@ fn split_and_straight(
         pairs > 100 && shell > 10,
         "few contacts at the checkpoint: {pairs} pairs, {shell} at the shell"
     );
+    let series = before.world.resource::<DrumSampler>().series.len();
+    assert!(
+        series as u64 >= first / 50,
+        "the sampler did not run: {series} records"
+    );
     let mut after = resumed(&before, config);
     assert_eq!(
         capture_state(&after.world).unwrap(),
@@ -142,7 +151,9 @@ fn a_resumed_drum_is_bitwise_the_uninterrupted_one_on_1_and_2_threads() {
                 "{part} is not in the state: {names:?}"
             );
         }
-        for ((name, a), (_, b)) in resumed.iter().zip(&straight) {
+        assert_eq!(resumed.len(), straight.len());
+        for ((name, a), (other, b)) in resumed.iter().zip(&straight) {
+            assert_eq!(name, other);
             assert!(
                 a == b,
                 "{threads} threads: `{name}` differs after the restart"
@@ -166,7 +177,9 @@ fn a_checkpoint_just_before_a_resort_resumes_bitwise() {
         .expect("a re-sort after step 3000");
     for threads in [1, 2] {
         let [resumed, straight] = in_pool(threads, || split_and_straight(&config, k - 1, 500));
-        for ((name, a), (_, b)) in resumed.iter().zip(&straight) {
+        assert_eq!(resumed.len(), straight.len());
+        for ((name, a), (other, b)) in resumed.iter().zip(&straight) {
+            assert_eq!(name, other);
             assert!(
                 a == b,
                 "{threads} threads, checkpoint at step {}: `{name}` differs",

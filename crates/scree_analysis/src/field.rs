@@ -86,6 +86,38 @@ impl FieldSample {
 }
 
 impl FieldGrid {
+    /// Checks that the accumulators match the grid (as a restored checkpoint must): `n × n`
+    /// cells in every array, positive finite radius and cell size. Returns what disagrees.
+    pub fn check_consistent(&self) -> Result<(), String> {
+        let cells = self.n * self.n;
+        let lengths = [
+            self.count.len(),
+            self.sum_vel.len(),
+            self.sum_pos.len(),
+            self.sum_phi.len(),
+            self.sum_flux.len(),
+        ];
+        if !(self.radius.is_finite()
+            && self.radius > 0.0
+            && self.cell.is_finite()
+            && self.cell > 0.0)
+        {
+            return Err(format!(
+                "grid radius {} m, cell {} m",
+                self.radius, self.cell
+            ));
+        }
+        if self.n != (2.0 * self.radius / self.cell).ceil() as usize
+            || lengths.iter().any(|&l| l != cells)
+        {
+            return Err(format!(
+                "{} cells per side but arrays of {lengths:?} entries",
+                self.n
+            ));
+        }
+        Ok(())
+    }
+
     /// An empty grid of cells of edge `cell` (m) covering [−radius, radius]² (m); the cell count
     /// per side is ⌈2·radius/cell⌉, centred on the origin, so the grid may reach slightly past the
     /// drum. Panics unless `radius` and `cell` are positive and finite.

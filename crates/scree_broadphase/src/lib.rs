@@ -46,5 +46,9 @@ pub fn install(builder: &mut StepSchedule, world: &mut World, config: Broadphase
     world.insert_resource(config);
     world.insert_resource(NeighborList::default());
     scree_core::register_state::<NeighborList>(world, "broadphase.neighbor_list");
+    scree_core::register_state_check(world, "broadphase.neighbor_list", |w| {
+        let n = w.get_resource::<Particles>().map_or(0, Particles::len);
+        w.resource::<NeighborList>().check_consistent(n)
+    });
     builder.add(StepSystems::Broadphase, update_neighbor_list);
 }

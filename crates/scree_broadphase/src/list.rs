@@ -103,6 +103,46 @@ impl NeighborList {
         self.shift.get(p).copied().unwrap_or(Vec3::ZERO)
     }
 
+    /// Checks that the list fits `n` particles (as a restored checkpoint must): pair indices in
+    /// range, row and transposed offsets of length n + 1 ending at the pair count, per-pair
+    /// arrays as long as the list, a re-sort order that is a permutation. An empty list (never
+    /// built) fits any count. Returns what disagrees.
+    pub fn check_consistent(&self, n: usize) -> Result<(), String> {
+        let m = self.i.len();
+        if self.rebuilds == 0 && m == 0 && self.row_start.is_empty() {
+            return Ok(());
+        }
+        let offsets_ok = |o: &[u32]| {
+            o.len() == n + 1
+                && o.first() == Some(&0)
+                && o.last() == Some(&(m as u32))
+                && o.windows(2).all(|w| w[0] <= w[1])
+        };
+        let problem =
+            if self.j.len() != m || self.as_j_pairs.len() != m || self.previous_pair.len() != m {
+                "pair arrays of different lengths"
+            } else if !(self.shift.is_empty() || self.shift.len() == m) {
+                "image shifts for a different pair count"
+            } else if self.i.iter().chain(&self.j).any(|&s| s as usize >= n) {
+                "a pair refers to a particle slot beyond the particle count"
+            } else if !offsets_ok(&self.row_start) || !offsets_ok(&self.as_j_start) {
+                "row offsets that do not fit the pairs"
+            } else if self.as_j_pairs.iter().any(|&k| k as usize >= m) {
+                "a transposed index beyond the pair count"
+            } else if self.reference.len() != n || self.ids_at_build.len() != n {
+                "reference positions for a different particle count"
+            } else if self
+                .last_order
+                .as_ref()
+                .is_some_and(|o| !scree_core::is_permutation(o, n))
+            {
+                "a re-sort order that is not a permutation of the slots"
+            } else {
+                return Ok(());
+            };
+        Err(format!("{m} pairs over {n} particles: {problem}"))
+    }
+
     /// Forces a rebuild on the next update (e.g. after particles were teleported or added).
     pub fn invalidate(&mut self) {
         self.stale = true;

@@ -12,8 +12,8 @@
 //! | body | the checkpoint, postcard-encoded (little-endian, platform- and backend-neutral) |
 //! | 4 | CRC-32 (IEEE) of the version, the length and the body, u32 little-endian |
 //!
-//! A write ([`Checkpoint::write`]) goes to a temporary sibling, links the checkpoint it replaces
-//! to `<name>.prev`, syncs, and renames the new file into place: at every moment `<name>` is a
+//! A write ([`Checkpoint::write`]) links the checkpoint it replaces to `<name>.prev`, writes the
+//! new one to a temporary sibling, syncs, and renames it into place: at every moment `<name>` is a
 //! complete checkpoint, and `<name>.prev` holds the one before it. A reader refuses a file that
 //! is not a checkpoint, has another format version, is truncated or fails its checksum, naming
 //! the file and the problem.
@@ -119,7 +119,14 @@ impl Checkpoint {
     /// Decodes the bytes of the file `path` (named in errors).
     pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Self, CheckpointError> {
         let path = path.to_path_buf();
-        if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
+        if bytes.len() < MAGIC.len() && MAGIC.starts_with(bytes) {
+            return Err(CheckpointError::Truncated {
+                path,
+                expected: HEADER as u64,
+                found: bytes.len() as u64,
+            });
+        }
+        if &bytes[..MAGIC.len()] != MAGIC {
             return Err(CheckpointError::NotACheckpoint { path });
         }
         let found_len = bytes.len() as u64;
@@ -181,14 +188,14 @@ impl Checkpoint {
             .ok()
             .and_then(|v| v.parse::<usize>().ok());
         scree_core::write_atomic_with(path, |tmp| {
+            keep_previous(path)?;
             let mut f = std::fs::File::create(tmp)?;
             if let Some(k) = abort_after {
                 f.write_all(&bytes[..k.min(bytes.len())])?;
                 f.sync_all()?;
                 std::process::abort();
             }
-            f.write_all(&bytes)?;
-            keep_previous(path)
+            f.write_all(&bytes)
         })
         .map_err(|source| CheckpointError::Io {
             path: path.to_path_buf(),
@@ -280,6 +287,7 @@ mod tests {
             "{m}"
         );
         assert!(message(&good[..10]).contains("truncated"));
+        assert!(message(b"").contains("truncated: 0 bytes"));
         let mut flipped = good.clone();
         flipped[HEADER + 7] ^= 0x10;
         let m = message(&flipped);

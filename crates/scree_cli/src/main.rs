@@ -186,6 +186,25 @@ fn print_report<R: serde::Serialize + std::fmt::Debug>(
     }
 }
 
+/// When a run resumes from another file (such as `checkpoint.prev`) into a folder whose own
+/// checkpoint cannot be read, moves that one to `checkpoint.damaged`: otherwise the run's first
+/// checkpoint would keep it as `checkpoint.prev`, in place of the good one resumed from.
+fn set_aside_damaged_checkpoint(source: &Path, out_dir: &Path) -> Result<(), RunError> {
+    let own = out_dir.join(scree_engine::CHECKPOINT_FILE);
+    if source == own || !own.exists() || Checkpoint::read(&own).is_ok() {
+        return Ok(());
+    }
+    let aside = own.with_file_name("checkpoint.damaged");
+    std::fs::rename(&own, &aside)
+        .map_err(|e| RunError::Output(format!("cannot move {} aside: {e}", own.display())))?;
+    tracing::warn!(
+        "{} cannot be read; moved it to {}",
+        own.display(),
+        aside.display()
+    );
+    Ok(())
+}
+
 /// The phase names of `--stop-after`.
 fn parse_phase(name: &str) -> Result<DrumPhase, String> {
     [DrumPhase::Settle, DrumPhase::SpinUp, DrumPhase::Approach]
@@ -232,6 +251,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
             };
             let outcome = match &checkpoint {
                 Some((c, file)) => {
+                    set_aside_damaged_checkpoint(file, &out_dir)?;
                     tracing::info!("resuming {} into {}", file.display(), out_dir.display());
                     scree_scenes::resume_drum(&config, c, &options)?
                 }

@@ -58,22 +58,35 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// The metrics of a `summary.json` (everything but wall-clock figures).
+/// The metrics of a `summary.json` (everything but wall-clock figures and output keys).
 fn metrics(dir: &Path) -> serde_json::Map<String, serde_json::Value> {
     let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json");
     let mut m: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text).unwrap();
     for timing in ["wall_time_s", "particle_steps_per_s"] {
         assert!(m.remove(timing).is_some(), "{timing} missing");
     }
+    // The output keys may differ between the runs compared; the physics may not.
+    let config = m
+        .get_mut("config")
+        .and_then(|c| c.as_object_mut())
+        .expect("config");
+    assert!(config.remove("output").is_some());
     m
 }
 
 #[test]
 fn a_run_stopped_by_sigterm_while_sampling_resumes_to_the_same_metrics() {
+    // The reference writes a checkpoint every 0.5 s of wall time besides those at phase ends:
+    // writing them must not change the run either.
     let straight_dir = fresh_dir("straight");
     let reference = std::thread::spawn({
         let dir = straight_dir.clone();
-        move || output(run_args(&dir, &[]))
+        move || {
+            output(run_args(
+                &dir,
+                &["--set", "output.checkpoint_wall_interval=0.5"],
+            ))
+        }
     });
 
     let dir = fresh_dir("interrupted");
@@ -120,6 +133,19 @@ fn a_run_stopped_by_sigterm_while_sampling_resumes_to_the_same_metrics() {
 
     let reference = reference.join().unwrap();
     assert!(reference.status.success(), "{}", stderr(&reference));
+    let periodic = stderr(&reference)
+        .lines()
+        .filter(|l| {
+            l.contains("checkpoint ")
+                && !l.contains(", step 0 of")
+                && !l.contains("every phase done")
+        })
+        .count();
+    assert!(
+        periodic >= 3,
+        "few periodic checkpoints: {}",
+        stderr(&reference)
+    );
     let (a, b) = (metrics(&straight_dir), metrics(&dir));
     for (key, value) in &a {
         assert_eq!(Some(value), b.get(key), "`{key}` differs after the restart");
@@ -153,6 +179,11 @@ fn a_process_killed_while_writing_a_checkpoint_leaves_the_previous_one() {
             Checkpoint::read(&file).unwrap(),
             before,
             "after {abort_after} bytes"
+        );
+        let prev = Checkpoint::read(&dir.join("checkpoint.prev")).unwrap();
+        assert_eq!(
+            prev, before,
+            "the previous checkpoint, after {abort_after} bytes"
         );
     }
     // The torn temporary file left behind does not stand in the way of the next checkpoint.

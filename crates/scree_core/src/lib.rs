@@ -28,9 +28,9 @@ pub use clock::{Gravity, SimClock};
 pub use error::{ConfigError, ConfigResult, Location};
 pub use loads::Loads;
 pub use number::{format_lower_bound, format_number};
-pub use particles::{ParticleInit, Particles, gather};
+pub use particles::{ParticleInit, Particles, gather, is_permutation};
 pub use schedule::{ScheduleManifest, SetTimes, StepSchedule, StepSystems, short_type_name};
-pub use state::{StateError, capture_state, register_state, restore_state};
+pub use state::{StateError, capture_state, register_state, register_state_check, restore_state};
 
 /// Floating-point type of the CPU backend (f64). Units are SI wherever a value carries one.
 pub type Real = f64;

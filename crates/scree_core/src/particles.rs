@@ -44,6 +44,24 @@ pub struct Particles {
 }
 
 impl Particles {
+    /// Checks that every array has one entry per particle and the ids are `0..len()` (as a
+    /// restored checkpoint must). Returns what disagrees.
+    pub fn check_consistent(&self) -> Result<(), String> {
+        let n = self.id.len();
+        let lengths = [
+            self.position.len(),
+            self.velocity.len(),
+            self.angular_velocity.len(),
+        ];
+        if lengths.iter().any(|&l| l != n) {
+            return Err(format!("{n} ids but arrays of {lengths:?} entries"));
+        }
+        if !is_permutation(&self.id, n) {
+            return Err(format!("the ids are not a permutation of 0..{n}"));
+        }
+        Ok(())
+    }
+
     /// Number of particles.
     pub fn len(&self) -> usize {
         self.id.len()
@@ -129,6 +147,19 @@ impl Particles {
             .sum();
         t + r
     }
+}
+
+/// True when `values` holds each of `0..n` exactly once.
+pub fn is_permutation(values: &[u32], n: usize) -> bool {
+    let mut seen = vec![false; n];
+    values.len() == n
+        && values.iter().all(|&v| match seen.get_mut(v as usize) {
+            Some(s) if !*s => {
+                *s = true;
+                true
+            }
+            _ => false,
+        })
 }
 
 /// `out[k] = data[order[k]]`: applies a slot permutation to any per-particle array.

@@ -3,9 +3,10 @@
 //! Every crate that inserts a resource carrying state that evolves during a run (particles,
 //! clock, walls, neighbour list, contact history, samplers, a scene's run progress) registers
 //! it here with [`register_state`] under a stable name. [`capture_state`] encodes each
-//! registered resource in a portable binary encoding (MessagePack: big-endian IEEE floats kept
-//! bit for bit, independent of the platform and of the backend that ran the steps, and
-//! self-describing, so tagged and flattened config types such as walls encode as they are) and
+//! registered resource in a portable binary encoding (MessagePack with named fields: big-endian
+//! IEEE floats kept bit for bit, independent of the platform and of the backend that ran the
+//! steps, and self-describing, so tagged and flattened config types such as walls encode as they
+//! are and a field is found by its name) and
 //! [`restore_state`] decodes them back
 //! into a world built from the same config. Resources that the config alone determines (kernels,
 //! broadphase settings, gravity) are rebuilt from the config and not stored. Because a scene
@@ -27,10 +28,14 @@ struct StatePart {
     load: LoadFn,
 }
 
+/// Checks that restored parts agree with each other (lengths, indices in range).
+type CheckFn = fn(&World) -> Result<(), String>;
+
 /// The registered state of a world, in registration order (see [`register_state`]).
 #[derive(Resource, Default)]
 pub struct StateRegistry {
     parts: Vec<StatePart>,
+    checks: Vec<(String, CheckFn)>,
 }
 
 impl StateRegistry {
@@ -57,6 +62,14 @@ pub enum StateError {
     /// The stored state holds a part this scene's schedule does not have.
     #[error("the stored state has a part `{0}` that this scene's schedule does not have")]
     Unexpected(String),
+    /// Restored parts disagree with each other.
+    #[error("state part `{part}` is inconsistent: {message}")]
+    Inconsistent {
+        /// The part's name.
+        part: String,
+        /// What disagrees.
+        message: String,
+    },
 }
 
 fn save_resource<R: Resource + Serialize>(world: &World) -> Result<Vec<u8>, StateError> {
@@ -66,7 +79,7 @@ fn save_resource<R: Resource + Serialize>(world: &World) -> Result<Vec<u8>, Stat
             part: std::any::type_name::<R>().into(),
             message: "the resource is not in the world".into(),
         })?;
-    rmp_serde::to_vec(resource).map_err(|e| StateError::Encoding {
+    rmp_serde::to_vec_named(resource).map_err(|e| StateError::Encoding {
         part: std::any::type_name::<R>().into(),
         message: e.to_string(),
     })
@@ -97,6 +110,16 @@ pub fn register_state<R: Resource + Serialize + DeserializeOwned>(world: &mut Wo
         save: save_resource::<R>,
         load: load_resource::<R>,
     });
+}
+
+/// Registers a consistency check of part `name`, run by [`restore_state`] once every part is
+/// restored: it returns what disagrees (a length, an index out of range), so that a damaged state
+/// is refused instead of indexing out of bounds in the first step.
+pub fn register_state_check(world: &mut World, name: &str, check: CheckFn) {
+    let mut registry = world.get_resource_or_insert_with(StateRegistry::default);
+    if !registry.checks.iter().any(|(n, _)| n == name) {
+        registry.checks.push((name.to_owned(), check));
+    }
 }
 
 /// Encodes every registered resource of `world`: `(name, bytes)` in registration order. Reads
@@ -135,6 +158,13 @@ pub fn restore_state(world: &mut World, parts: &[(String, Vec<u8>)]) -> Result<(
             .find(|(n, _)| *n == name)
             .ok_or_else(|| StateError::Missing(name.clone()))?;
         load(world, bytes).map_err(|e| rename_part(e, &name))?;
+    }
+    let checks: Vec<(String, CheckFn)> = world
+        .get_resource::<StateRegistry>()
+        .map(|r| r.checks.clone())
+        .unwrap_or_default();
+    for (part, check) in checks {
+        check(world).map_err(|message| StateError::Inconsistent { part, message })?;
     }
     Ok(())
 }

@@ -30,9 +30,11 @@ impl Simulation {
         progress: String,
     ) -> Result<Checkpoint, RunError> {
         let clock = self.clock();
+        let config = toml::to_string(config)
+            .map_err(|e| RunError::Output(format!("the config does not serialise: {e}")))?;
         Ok(Checkpoint {
             scree_version: env!("CARGO_PKG_VERSION").into(),
-            config: config.to_toml(),
+            config,
             step: clock.step,
             time: clock.time,
             progress,
@@ -145,7 +147,10 @@ impl RunControl {
     pub fn new(path: Option<PathBuf>, interval_s: Real, stop: Arc<AtomicUsize>) -> Self {
         Self {
             path,
-            interval: (interval_s > 0.0).then(|| Duration::from_secs_f64(interval_s)),
+            // An interval beyond what a Duration holds (about 6e11 years) never comes due.
+            interval: (interval_s > 0.0)
+                .then(|| Duration::try_from_secs_f64(interval_s).ok())
+                .flatten(),
             last: Instant::now(),
             stop,
         }

@@ -17,7 +17,7 @@ use scree_config::{SceneConfig, SceneSetup};
 use scree_contact::SceneNeeds;
 use scree_core::{
     ConfigError, ConfigResult, Gravity, Loads, Particles, Real, ScheduleManifest, SetTimes,
-    SimClock, StepSchedule, StepSystems, format_number, register_state,
+    SimClock, StepSchedule, StepSystems, format_number, register_state, register_state_check,
 };
 use scree_integrate::IntegrateNeeds;
 use scree_walls::{Walls, advance_walls};
@@ -31,9 +31,15 @@ pub struct Simulation {
     /// neighbour list, contact histories, samplers).
     pub world: World,
     schedule: StepSchedule,
-    sample_every: u64,
     times: Option<SetTimes>,
 }
+
+/// Steps between two runs of the sample set (0: never): part of the state, so that a resumed or
+/// benchmarked state samples as the run that made it did.
+#[derive(
+    Resource, Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize,
+)]
+pub struct SampleInterval(pub u64);
 
 /// The time step of a config: `[time] dt`, or the scene's default; checked against the
 /// stability bound of [`MIN_STEPS_PER_COLLISION`] steps per collision at the scene's impact speed.
@@ -100,6 +106,17 @@ impl Simulation {
         register_state::<SimClock>(&mut world, "clock");
         register_state::<Particles>(&mut world, "particles");
         register_state::<Loads>(&mut world, "loads");
+        register_state_check(&mut world, "particles", |w| {
+            let n = w.resource::<Particles>().len();
+            let loads = w.resource::<Loads>();
+            w.resource::<Particles>().check_consistent()?;
+            if loads.force.len() != n || loads.torque.len() != n {
+                return Err(format!("loads of {} particles for {n}", loads.force.len()));
+            }
+            Ok(())
+        });
+        world.insert_resource(SampleInterval::default());
+        register_state::<SampleInterval>(&mut world, "sample_interval");
 
         scree_broadphase::install(&mut schedule, &mut world, broadphase);
         let outputs = law.install(&mut schedule, &mut world, SceneNeeds { walls: walls.len() });
@@ -123,14 +140,13 @@ impl Simulation {
         Ok(Self {
             world,
             schedule,
-            sample_every: 0,
             times: None,
         })
     }
 
     /// Runs the sample set after every `steps`-th step (0: never).
     pub fn set_sample_interval(&mut self, steps: u64) {
-        self.sample_every = steps;
+        self.world.insert_resource(SampleInterval(steps));
     }
 
     /// Starts (or restarts) timing each set; see [`Simulation::set_times`].
@@ -147,7 +163,8 @@ impl Simulation {
     /// step).
     pub fn step(&mut self) {
         let next = self.world.resource::<SimClock>().step + 1;
-        let sample = self.sample_every > 0 && next.is_multiple_of(self.sample_every);
+        let every = self.world.resource::<SampleInterval>().0;
+        let sample = every > 0 && next.is_multiple_of(every);
         self.schedule
             .run(&mut self.world, sample, self.times.as_mut());
     }
@@ -218,7 +235,14 @@ pub enum RunError {
     #[error(
         "stopped by {name} at step {step} (t = {time:.6} s){}",
         match checkpoint {
-            Some(p) => format!("; the state is saved in {}: resume with `scree run --resume {}`", p.display(), p.parent().map_or(p.clone(), |d| d.to_path_buf()).display()),
+            Some(p) => format!(
+                "; the state is saved in {}: resume with `scree run --resume {}`",
+                p.display(),
+                p.parent()
+                    .filter(|d| !d.as_os_str().is_empty())
+                    .map_or(std::path::Path::new("."), |d| d)
+                    .display()
+            ),
             None => String::new(),
         }
     )]

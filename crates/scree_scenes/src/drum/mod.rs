@@ -359,6 +359,9 @@ impl Scene for DrumScene {
         world.insert_resource(run::DrumSampler::new(self, config));
         world.insert_resource(run::DrumProgress::default());
         scree_core::register_state::<run::DrumSampler>(world, "drum.sampler");
+        scree_core::register_state_check(world, "drum.sampler", |w| {
+            w.resource::<run::DrumSampler>().field.check_consistent()
+        });
         scree_core::register_state::<run::DrumProgress>(world, "drum.progress");
         schedule.add(StepSystems::Sample, run::sample_drum);
     }

@@ -381,15 +381,11 @@ impl<'a> DrumRun<'a> {
         checkpoint: &Checkpoint,
         progress: bool,
     ) -> Result<Self, RunError> {
-        let mut run = Self::with_simulation(
+        Self::with_simulation(
             config,
             Simulation::from_checkpoint(config, checkpoint)?,
             progress,
-        )?;
-        if run.progress().phase > DrumPhase::SpinUp {
-            run.sim.set_sample_interval(run.steps_per_snapshot());
-        }
-        Ok(run)
+        )
     }
 
     fn with_simulation(
@@ -523,7 +519,9 @@ impl<'a> DrumRun<'a> {
         let omega_z = self.drum.omega_z();
         while self.progress().phase_steps < steps {
             let done = self.progress().phase_steps;
-            let n = chunk.min(steps - done);
+            // Chunks end at the same steps whether or not the run was resumed mid-chunk, so the
+            // health checks see the same states.
+            let n = (chunk - done % chunk).min(steps - done);
             let start = Instant::now();
             for k in done..done + n {
                 if phase == DrumPhase::SpinUp {
@@ -823,6 +821,13 @@ fn drive(mut run: DrumRun, options: &RunOptions) -> Result<DrumOutcome, RunError
         options.stop.clone(),
     ));
     let last = options.stop_after.unwrap_or(DrumPhase::Sampling);
+    if run.progress().phase > last {
+        return Err(RunError::Output(format!(
+            "the run is already past the {} phase (it stands at {}); `--stop-after` names a later phase or none",
+            last.name(),
+            run.describe_progress()
+        )));
+    }
     let finished = run.run_phases(last).and_then(|()| {
         if last < DrumPhase::Sampling {
             Ok(None)
