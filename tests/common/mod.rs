@@ -4,9 +4,8 @@
 //! Nothing here computes a reference value: the numbers the tests compare against come from
 //! `scree_testkit` (independent closed forms and ODE solutions) or are stated in the test.
 
-// Contact-law plugins register through inventory: name every one so none is dropped.
-use scree_law_linear_spring_dashpot as _;
-use scree_law_zhou_hertz_mindlin as _;
+// Plugins register through inventory: naming the crate that links them all keeps every one.
+use scree_plugins as _;
 
 use scree_config::SceneConfig;
 use scree_core::{Particles, Real, Vec3};

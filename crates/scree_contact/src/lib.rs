@@ -21,12 +21,55 @@ mod law;
 pub mod rolling;
 mod systems;
 
+#[doc(hidden)]
+pub use inventory as __inventory;
 pub use kernel::{ContactForce, ContactPoint, NormalForce, NormalOnly, PairKernel, check_friction};
 pub use law::{
     ContactLaw, ContactProbe, HasNormal, InstalledLaw, KernelOutputs, LawBundle, LawParts,
     LawRegistration, SceneNeeds, registered_laws,
 };
 pub use rolling::{NoRolling, OwnSpinCap, RelativeSpin, RollingContact, RollingResistance};
+
+/// Registers a contact law, naming it once: the `model` name of its `[contact]` table (the
+/// typetag name), its one-line summary and a complete example table, for `scree laws`, the
+/// "did you mean" message and the conformance suite.
+///
+/// ```ignore
+/// scree_contact::register_law! {
+///     name: "my_law",
+///     summary: "what it is, in one line",
+///     example: include_str!("../example.toml"),
+///     impl ContactLaw for MyLaw {
+///         // validate, sliding_friction, rolling_friction, collision_time,
+///         // elastic_properties, build
+///     }
+/// }
+/// ```
+///
+/// The plugin crate depends on `typetag` (its attribute expands to paths of that crate).
+#[macro_export]
+macro_rules! register_law {
+    (
+        name: $name:tt,
+        summary: $summary:expr,
+        example: $example:expr,
+        impl ContactLaw for $law:ty { $($body:tt)* }
+    ) => {
+        #[typetag::serde(name = $name)]
+        impl $crate::ContactLaw for $law {
+            $($body)*
+        }
+
+        $crate::__inventory::submit! {
+            $crate::LawRegistration {
+                name: $name,
+                summary: $summary,
+                example: $example,
+            }
+        }
+    };
+}
+
 pub use systems::{
     PairHistory, PairLoads, WallHistory, carry_pair_history, compute_pair_forces,
     compute_wall_forces, gather_pair_loads, permute_wall_history,

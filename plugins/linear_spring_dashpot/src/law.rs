@@ -1,6 +1,4 @@
-use scree_contact::{
-    ContactLaw, InstalledLaw, LawParts, LawRegistration, OwnSpinCap, check_friction,
-};
+use scree_contact::{InstalledLaw, LawParts, OwnSpinCap, check_friction};
 use scree_core::{ConfigError, ConfigResult, PI, Real};
 use serde::{Deserialize, Serialize};
 
@@ -23,14 +21,6 @@ pub struct LinearSpringDashpot {
     pub rolling_friction: Real,
 }
 
-inventory::submit! {
-    LawRegistration {
-        name: "linear_spring_dashpot",
-        summary: "linear spring-dashpot (Cundall & Strack 1979), restitution mapped exactly to damping, Coulomb-capped tangential spring",
-        example: include_str!("../example.toml"),
-    }
-}
-
 impl LinearSpringDashpot {
     /// Damping ratio ζ = −ln e/√(π² + ln² e) that gives restitution e, dimensionless.
     pub fn damping_ratio(&self) -> Real {
@@ -46,8 +36,11 @@ impl LinearSpringDashpot {
     }
 }
 
-#[typetag::serde(name = "linear_spring_dashpot")]
-impl ContactLaw for LinearSpringDashpot {
+scree_contact::register_law! {
+    name: "linear_spring_dashpot",
+    summary: "linear spring-dashpot (Cundall & Strack 1979), restitution mapped exactly to damping, Coulomb-capped tangential spring",
+    example: include_str!("../example.toml"),
+    impl ContactLaw for LinearSpringDashpot {
     fn validate(&self) -> ConfigResult<Vec<String>> {
         ConfigError::check_positive("contact.normal_stiffness", self.normal_stiffness, "N/m")?;
         if let Some(kt) = self.tangential_stiffness {
@@ -100,4 +93,5 @@ impl ContactLaw for LinearSpringDashpot {
         }
         .boxed())
     }
+}
 }

@@ -1,6 +1,4 @@
-use scree_contact::{
-    ContactLaw, InstalledLaw, LawParts, LawRegistration, OwnSpinCap, check_friction,
-};
+use scree_contact::{InstalledLaw, LawParts, OwnSpinCap, check_friction};
 use scree_core::{ConfigError, ConfigResult, Real, format_number};
 use serde::{Deserialize, Serialize};
 
@@ -40,14 +38,6 @@ pub struct WallMaterial {
     pub young_modulus: Real,
     /// Poisson's ratio of the walls, dimensionless.
     pub poisson_ratio: Real,
-}
-
-inventory::submit! {
-    LawRegistration {
-        name: "zhou_hertz_mindlin",
-        summary: "Zhou et al. (1999): Hertz + viscous damping, Mindlin tangential, rolling friction (Qi et al. 2015)",
-        example: include_str!("../example.toml"),
-    }
 }
 
 fn check_elastic(
@@ -103,8 +93,11 @@ impl ZhouHertzMindlin {
     }
 }
 
-#[typetag::serde(name = "zhou_hertz_mindlin")]
-impl ContactLaw for ZhouHertzMindlin {
+scree_contact::register_law! {
+    name: "zhou_hertz_mindlin",
+    summary: "Zhou et al. (1999): Hertz + viscous damping, Mindlin tangential, rolling friction (Qi et al. 2015)",
+    example: include_str!("../example.toml"),
+    impl ContactLaw for ZhouHertzMindlin {
     fn validate(&self) -> ConfigResult<Vec<String>> {
         let mut warnings = Vec::new();
         check_elastic(
@@ -163,6 +156,7 @@ impl ContactLaw for ZhouHertzMindlin {
         }
         .boxed())
     }
+}
 }
 
 #[cfg(test)]

@@ -1,0 +1,67 @@
+//! A plugin author's own `scree`: the built-in laws and scenes plus a law of their own, here a
+//! frictionless linear spring `model = "example_spring"` (normal force k·δ, N, with k in N/m).
+//! In the author's crate the law lives in its own library and `main.rs` is the three lines at the
+//! bottom, with `use their_law as _;`.
+//!
+//! Run it with `cargo run --release -p scree_cli --example own_law -- laws`.
+
+use scree_contact::{ContactForce, ContactPoint, InstalledLaw, LawBundle, NoRolling, PairKernel};
+use scree_core::{ConfigError, ConfigResult, Real};
+
+/// `[contact]` of `model = "example_spring"`.
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExampleSpring {
+    /// Normal stiffness k, N/m.
+    pub stiffness: Real,
+}
+
+/// F_n = k·δ, no history, no tangential force.
+#[derive(Debug, Clone, Copy)]
+pub struct SpringKernel {
+    /// Normal stiffness k, N/m.
+    pub stiffness: Real,
+}
+
+impl PairKernel for SpringKernel {
+    type History = ();
+    const HAS_TANGENTIAL: bool = false;
+    fn force(&self, c: &ContactPoint, _: &mut (), _dt: Real) -> ContactForce {
+        ContactForce {
+            normal: self.stiffness * c.overlap,
+            ..Default::default()
+        }
+    }
+}
+
+scree_contact::register_law! {
+    name: "example_spring",
+    summary: "frictionless linear spring k·δ (an out-of-tree example law)",
+    example: "model = \"example_spring\"\nstiffness = 1.0e4\n",
+    impl ContactLaw for ExampleSpring {
+        fn validate(&self) -> ConfigResult<Vec<String>> {
+            ConfigError::check_positive("contact.stiffness", self.stiffness, "N/m")?;
+            Ok(Vec::new())
+        }
+        fn sliding_friction(&self) -> Real {
+            0.0
+        }
+        fn rolling_friction(&self) -> Real {
+            0.0
+        }
+        fn collision_time(&self, effective_mass: Real, _radius: Real, _speed: Real) -> Real {
+            std::f64::consts::PI * (effective_mass / self.stiffness).sqrt()
+        }
+        fn elastic_properties(&self) -> Option<(Real, Real)> {
+            None
+        }
+        fn build(&self) -> ConfigResult<Box<dyn InstalledLaw>> {
+            let k = SpringKernel { stiffness: self.stiffness };
+            Ok(Box::new(LawBundle { pair: k, wall: k, pair_rolling: NoRolling, wall_rolling: NoRolling }))
+        }
+    }
+}
+
+fn main() -> std::process::ExitCode {
+    scree_cli::main()
+}

@@ -1,0 +1,377 @@
+//! The command line of the scree DEM engine, as a library: [`main`] runs `scree` with every
+//! plugin linked into the calling binary.
+//!
+//! scree's own binary is `fn main() -> ExitCode { scree_cli::main() }`. A plugin author builds a
+//! full `scree` with their own contact law (or scene kind) the same way, naming their crate so
+//! that its registration is linked:
+//!
+//! ```no_run
+//! use std::process::ExitCode;
+//! // use my_contact_law as _;   // the author's plugin crate
+//! fn main() -> ExitCode {
+//!     scree_cli::main()
+//! }
+//! ```
+//!
+//! The in-tree plugins come with this crate (it links `scree_plugins`).
+
+// Every in-tree plugin registers through inventory; naming the crate that links them all keeps
+// the linker from dropping their registrations.
+use scree_plugins as _;
+
+mod bench;
+mod check;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::AtomicUsize;
+
+use clap::{Args, Parser, Subcommand};
+use scree_checkpoint::Checkpoint;
+use scree_config::SceneConfig;
+use scree_core::ConfigError;
+use scree_engine::RunError;
+use scree_scenes::{DrumOutcome, DrumPhase, RunOptions};
+
+/// scree: discrete element simulation of granular flow.
+#[derive(Parser)]
+#[command(name = "scree", version, about)]
+struct Cli {
+    /// Worker threads of the CPU backend (default: one per core, or RAYON_NUM_THREADS).
+    #[arg(long, global = true)]
+    threads: Option<usize>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// The scene file and its overrides, common to every command that reads one.
+#[derive(Args)]
+struct SceneArgs {
+    /// Scene file.
+    file: PathBuf,
+    /// Override a config key: `--set key.path=value` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+impl SceneArgs {
+    /// Loads and checks the scene, logging its warnings.
+    fn load(&self) -> Result<SceneConfig, ConfigError> {
+        let (config, warnings) = scree_config::load(&self.file, &self.set)?;
+        for w in warnings {
+            tracing::warn!("{w}");
+        }
+        Ok(config)
+    }
+}
+
+/// The file name of `path` without extension, naming outputs.
+fn stem(path: &Path) -> String {
+    path.file_stem()
+        .map_or("scene".into(), |s| s.to_string_lossy().into_owned())
+}
+
+/// A scene file, or a checkpoint whose stored config is used instead.
+#[derive(Args)]
+struct SceneOrCheckpoint {
+    /// Scene file (not with `--resume` / `--from`).
+    #[arg(required_unless_present = "checkpoint")]
+    file: Option<PathBuf>,
+    /// A checkpoint file, or a run's output folder holding one.
+    #[arg(
+        long = "from",
+        visible_alias = "resume",
+        value_name = "CHECKPOINT",
+        conflicts_with = "file"
+    )]
+    checkpoint: Option<PathBuf>,
+    /// Override a config key: `--set key.path=value` (repeatable). With a checkpoint, only the
+    /// keys the command lets change there.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+impl SceneOrCheckpoint {
+    /// The config, and the checkpoint when one is given; `allowed` are the keys `--set` may
+    /// change in a checkpoint's config, `purpose` names the command in the refusal.
+    fn load(
+        &self,
+        allowed: &[&str],
+        purpose: &str,
+    ) -> Result<(SceneConfig, Option<(Checkpoint, PathBuf)>), RunError> {
+        match (&self.file, &self.checkpoint) {
+            (_, Some(path)) => {
+                let (checkpoint, file) = scree_engine::read_checkpoint(path)?;
+                let config =
+                    scree_engine::checkpoint_config(&checkpoint, &self.set, allowed, purpose)?;
+                tracing::info!(
+                    "{} holds step {} (t = {:.6} s; {})",
+                    file.display(),
+                    checkpoint.step,
+                    checkpoint.time,
+                    checkpoint.progress
+                );
+                Ok((config, Some((checkpoint, file))))
+            }
+            (Some(file), None) => Ok((
+                SceneArgs {
+                    file: file.clone(),
+                    set: self.set.clone(),
+                }
+                .load()?,
+                None,
+            )),
+            (None, None) => Err(RunError::Output("give a scene file or a checkpoint".into())),
+        }
+    }
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene (the rotating drum) through all its phases and write its results, with
+    /// checkpoints in the output folder; `--resume DIR` continues a run from its checkpoint.
+    Run {
+        #[command(flatten)]
+        scene: SceneOrCheckpoint,
+        /// Output directory (default: out/<config name>/, or the checkpoint's folder).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Stop after this phase with a checkpoint (settle, spin-up, approach).
+        #[arg(long, value_name = "PHASE", value_parser = parse_phase)]
+        stop_after: Option<DrumPhase>,
+    },
+    /// Validate a scene without running it and print its derived quantities.
+    Check {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        /// Skip the short calibration run that estimates the wall time.
+        #[arg(long)]
+        no_calibration: bool,
+    },
+    /// Simulate one binary impact (`[scene] type = "impact"`) and print what it measured.
+    Impact {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Time N steps of a scene, or of a checkpoint's state (`--from`), and report
+    /// particle-steps per second and the time per set.
+    Bench {
+        #[command(flatten)]
+        scene: SceneOrCheckpoint,
+        /// Steps to time.
+        #[arg(long, default_value_t = 1000)]
+        steps: u64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// List the registered contact laws and scene kinds.
+    Laws,
+    /// Print the systems a scene's schedule runs, per set.
+    Schedule {
+        #[command(flatten)]
+        scene: SceneArgs,
+    },
+}
+
+/// Prints a report as pretty JSON or as text.
+fn print_report<R: serde::Serialize + std::fmt::Debug>(
+    report: &R,
+    json: bool,
+    text: impl FnOnce(&R) -> String,
+) {
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(report).expect("reports serialise")
+        );
+    } else {
+        print!("{}", text(report));
+    }
+}
+
+/// When a run resumes from another file (such as `checkpoint.prev`) into a folder whose own
+/// checkpoint cannot be read, moves that one to `checkpoint.damaged`: otherwise the run's first
+/// checkpoint would keep it as `checkpoint.prev`, in place of the good one resumed from.
+fn set_aside_damaged_checkpoint(source: &Path, out_dir: &Path) -> Result<(), RunError> {
+    let own = out_dir.join(scree_engine::CHECKPOINT_FILE);
+    if source == own || !own.exists() || Checkpoint::read(&own).is_ok() {
+        return Ok(());
+    }
+    let aside = own.with_file_name("checkpoint.damaged");
+    std::fs::rename(&own, &aside)
+        .map_err(|e| RunError::Output(format!("cannot move {} aside: {e}", own.display())))?;
+    tracing::warn!(
+        "{} cannot be read; moved it to {}",
+        own.display(),
+        aside.display()
+    );
+    Ok(())
+}
+
+/// The phase names of `--stop-after`.
+fn parse_phase(name: &str) -> Result<DrumPhase, String> {
+    [DrumPhase::Settle, DrumPhase::SpinUp, DrumPhase::Approach]
+        .into_iter()
+        .find(|p| p.name() == name)
+        .ok_or_else(|| {
+            format!("`{name}` is not a phase to stop after: settle, spin-up or approach")
+        })
+}
+
+/// A flag that SIGINT and SIGTERM set to their signal number, so that a run stops at the end of
+/// its step with a checkpoint instead of dying mid-step.
+fn stop_on_signals() -> Result<Arc<AtomicUsize>, RunError> {
+    let stop = Arc::new(AtomicUsize::new(0));
+    for (signal, name) in scree_engine::checkpoint::STOP_SIGNALS {
+        signal_hook::flag::register_usize(signal as i32, stop.clone(), signal)
+            .map_err(|e| RunError::Output(format!("cannot handle {name}: {e}")))?;
+    }
+    Ok(stop)
+}
+
+fn run(cli: Cli) -> Result<(), RunError> {
+    match cli.command {
+        Command::Run {
+            scene,
+            out,
+            quiet,
+            stop_after,
+        } => {
+            let (config, checkpoint) = scene.load(&["output."], "a resumed run")?;
+            let out_dir = match (out, &checkpoint, &scene.file) {
+                (Some(dir), _, _) => dir,
+                (None, Some((_, file)), _) => {
+                    file.parent().map_or(PathBuf::from("."), Path::to_path_buf)
+                }
+                (None, None, Some(file)) => PathBuf::from("out").join(stem(file)),
+                (None, None, None) => PathBuf::from("out").join("scene"),
+            };
+            let options = RunOptions {
+                out_dir: out_dir.clone(),
+                progress: !quiet,
+                stop: stop_on_signals()?,
+                stop_after,
+            };
+            let outcome = match &checkpoint {
+                Some((c, file)) => {
+                    set_aside_damaged_checkpoint(file, &out_dir)?;
+                    tracing::info!("resuming {} into {}", file.display(), out_dir.display());
+                    scree_scenes::resume_drum(&config, c, &options)?
+                }
+                None => {
+                    tracing::info!(
+                        "running a {} scene into {}",
+                        config.scene_type(),
+                        out_dir.display()
+                    );
+                    scree_scenes::run_drum(&config, &options)?
+                }
+            };
+            match outcome {
+                DrumOutcome::Finished(summary) if !quiet => {
+                    println!(
+                        "angle of repose {:.2} deg, flowing layer {:.2} d, surface velocity {:.3} wR, steady: {}; {} particles, {} steps in {:.1} s ({:.3e} particle-steps/s)",
+                        summary.dynamic_angle_of_repose_deg,
+                        summary.flowing_layer_thickness_over_d,
+                        summary.surface_velocity_over_wall_speed,
+                        summary.steady_state.steady,
+                        summary.particles,
+                        summary.steps,
+                        summary.wall_time_s,
+                        summary.particle_steps_per_s
+                    );
+                    println!("results in {}", out_dir.display());
+                }
+                DrumOutcome::Finished(_) => {}
+                DrumOutcome::Stopped(phase) => println!(
+                    "stopped after the {} phase; the state is in {}: resume with `scree run --resume {}`, or time it with `scree bench --from {}`",
+                    phase.name(),
+                    out_dir.join(scree_engine::CHECKPOINT_FILE).display(),
+                    out_dir.display(),
+                    out_dir.join(scree_engine::CHECKPOINT_FILE).display()
+                ),
+            }
+        }
+        Command::Check {
+            scene,
+            json,
+            no_calibration,
+        } => {
+            let (config, warnings) = scree_config::load(&scene.file, &scene.set)?;
+            let report = check::check(&config, warnings, !no_calibration)?;
+            print_report(&report, json, |r| r.to_string());
+        }
+        Command::Impact { scene, json } => {
+            let report = scree_scenes::run_impact(&scene.load()?)?;
+            print_report(&report, json, |r| format!("{r:#?}\n"));
+        }
+        Command::Bench { scene, steps, json } => {
+            let (config, checkpoint) = scene.load(&["time.dt"], "a benchmark from a state")?;
+            let report = bench::run(&config, checkpoint.as_ref().map(|c| &c.0), steps)?;
+            print_report(&report, json, |r| r.to_string());
+        }
+        Command::Laws => {
+            println!("contact laws ([contact] model = ...):");
+            for law in scree_contact::registered_laws() {
+                println!("  {:<24} {}", law.name, law.summary);
+            }
+            println!("scene kinds ([scene] type = ...):");
+            for scene in scree_config::registered_scenes() {
+                println!("  {:<24} {}", scene.name, scene.summary);
+            }
+        }
+        Command::Schedule { scene } => {
+            let sim = scree_engine::Simulation::new(&scene.load()?)?;
+            print!("{}", sim.manifest());
+        }
+    }
+    Ok(())
+}
+
+/// Runs the `scree` command line on the process's arguments and returns its exit status: 0, 2 for
+/// an error (printed), 128 + the signal's number for a run stopped by SIGINT or SIGTERM.
+pub fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into()),
+        )
+        .with_writer(std::io::stderr)
+        .without_time()
+        .init();
+    let cli = Cli::parse();
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = cli.threads {
+        pool = pool.num_threads(n);
+    }
+    let pool = match pool.build() {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: cannot start the worker threads: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    // The whole command runs on a worker of the pool, so that the many small parallel loops of a
+    // step are entered from inside it instead of waking a worker from outside each time.
+    match pool.install(|| run(cli)) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e @ RunError::Interrupted { signal, .. }) => {
+            eprintln!("{e}");
+            ExitCode::from(128u8.saturating_add(signal as u8))
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
