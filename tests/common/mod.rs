@@ -8,10 +8,12 @@
 use scree_plugins as _;
 
 use scree_config::SceneConfig;
-use scree_core::{Particles, Real, Vec3};
+use scree_core::{Particles, Real};
 use scree_engine::Simulation;
 use scree_scenes::ImpactReport;
 use scree_testkit::chung_ooi::Material;
+
+pub use scree_conformance::{ImpactSpec, State, Target, by_id, geometry, loads_of};
 
 /// Base material of Qi et al. (2015), Table 1: Y = 1e7 Pa, σ = 0.5, ρ = 2500 kg/m³.
 pub const BASE: Material = Material {
@@ -77,127 +79,6 @@ pub fn zhou_contact(m: Material, mu: Real, mu_r: Real, eta_n: Real) -> String {
     )
 }
 
-/// What an `impact` scene collides: a sphere with the plane y = 0, or two spheres.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Target {
-    /// The fixed plane y = 0.
-    Wall,
-    /// An identical sphere moving the other way.
-    Sphere,
-}
-
-/// An `impact` scene, written out as TOML by [`ImpactSpec::toml`].
-#[derive(Debug, Clone)]
-pub struct ImpactSpec {
-    /// Sphere–wall or sphere–sphere.
-    pub target: Target,
-    /// Relative approach speed, m/s.
-    pub speed: Real,
-    /// Angle of incidence from the normal, degrees.
-    pub angle_deg: Real,
-    /// Spin of the first sphere about +z, rad/s.
-    pub spin: Real,
-    /// Sphere radius, m.
-    pub radius: Real,
-    /// Density, kg/m³.
-    pub density: Real,
-    /// The `[contact]` table (without the header).
-    pub contact: String,
-    /// Time step, s (the scene default, t_c/2000, when `None`).
-    pub dt: Option<Real>,
-}
-
-impl ImpactSpec {
-    /// A normal impact of spheres of material `m` and radius `radius` at `speed`, with the given
-    /// `[contact]` table.
-    pub fn normal(target: Target, m: Material, radius: Real, speed: Real, contact: String) -> Self {
-        Self {
-            target,
-            speed,
-            angle_deg: 0.0,
-            spin: 0.0,
-            radius,
-            density: m.density,
-            contact,
-            dt: None,
-        }
-    }
-
-    /// The scene file.
-    pub fn toml(&self) -> String {
-        let target = match self.target {
-            Target::Wall => "wall",
-            Target::Sphere => "sphere",
-        };
-        let mut s = format!(
-            "seed = 1\n\n[scene]\ntype = \"impact\"\ntarget = \"{target}\"\nspeed = {:e}\n\
-             angle_deg = {:e}\nspin = {:e}\n\n[particles]\ndiameter = {:e}\ndensity = {:e}\n\n\
-             [contact]\n{}\n",
-            self.speed,
-            self.angle_deg,
-            self.spin,
-            2.0 * self.radius,
-            self.density,
-            self.contact
-        );
-        if let Some(dt) = self.dt {
-            s += &format!("[time]\ndt = {dt:e}\n");
-        }
-        s
-    }
-
-    /// The parsed config.
-    pub fn config(&self) -> SceneConfig {
-        scene(&self.toml(), &[])
-    }
-
-    /// `scree impact` of this scene.
-    pub fn run(&self) -> ImpactReport {
-        scree_scenes::run_impact(&self.config()).unwrap_or_else(|e| panic!("impact failed: {e}"))
-    }
-}
-
-/// State of one particle, as stored (position and radius, velocity and 1/m, spin and 1/I).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct State {
-    /// Centre, m.
-    pub position: Vec3,
-    /// Velocity, m/s.
-    pub velocity: Vec3,
-    /// Angular velocity, rad/s.
-    pub spin: Vec3,
-    /// Radius, m.
-    pub radius: Real,
-}
-
-/// Every particle's state, indexed by stable id (slots may have been re-sorted).
-pub fn by_id(p: &Particles) -> Vec<State> {
-    let slot = p.slot_of_id();
-    slot.iter()
-        .map(|&s| {
-            let s = s as usize;
-            State {
-                position: p.position[s].truncate(),
-                velocity: p.velocity[s].truncate(),
-                spin: p.angular_velocity[s].truncate(),
-                radius: p.position[s].w,
-            }
-        })
-        .collect()
-}
-
-/// Force and torque (xyz, and the rolling-resistance magnitude in w) of the last step on the
-/// particle with id `id`.
-pub fn loads_of(sim: &Simulation, id: usize) -> (Vec3, Vec3, Real) {
-    let slot = sim.particles().slot_of_id()[id] as usize;
-    let l = sim.loads();
-    (
-        l.force[slot].truncate(),
-        l.torque[slot].truncate(),
-        l.torque[slot].w,
-    )
-}
-
 /// Normal overlap of the two-body contact of an impact scene: sphere 0 with the plane y = 0
 /// (one particle), or spheres 0 and 1 (two particles); negative while apart.
 pub fn overlap(p: &Particles) -> Real {
@@ -243,16 +124,4 @@ pub fn bisect(mut lo: Real, mut hi: Real, mut f: impl FnMut(Real) -> Real) -> Re
         }
     }
     0.5 * (lo + hi)
-}
-
-/// Normal (from the target towards sphere 0) and overlap (m) of the contact of a one- or
-/// two-sphere scene; with one sphere the target is the plane y = 0.
-pub fn geometry(s: &[State]) -> (Vec3, Real) {
-    if s.len() == 1 {
-        (Vec3::Y, s[0].radius - s[0].position.y)
-    } else {
-        let d = s[0].position - s[1].position;
-        let dist = d.length();
-        (d / dist, s[0].radius + s[1].radius - dist)
-    }
 }

@@ -72,7 +72,7 @@ pub struct SceneNeeds {
 
 /// What the installed kernels produce, which decides what the integrator integrates: the one
 /// source of truth for it, read off the kernel and rolling types rather than declared.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(bevy_ecs::prelude::Resource, Debug, Clone, Copy, PartialEq, Eq)]
 pub struct KernelOutputs {
     /// The kernels make contact torques (tangential forces or pair rolling torques): spins are
     /// integrated.
@@ -80,12 +80,14 @@ pub struct KernelOutputs {
     /// The rolling model gives magnitudes against each sphere's own spin, which the integrator
     /// applies and caps.
     pub spin_capped_rolling: bool,
+    /// The rolling model gives a torque per contact, opposite on the two spheres.
+    pub pair_rolling_torque: bool,
 }
 
 /// A built law, ready to add its systems to the schedule.
 pub trait InstalledLaw: Send + Sync {
     /// Inserts the law's resources and adds its monomorphised systems; returns what they
-    /// produce.
+    /// produce (also inserted into the world as a resource).
     fn install(
         self: Box<Self>,
         builder: &mut StepSchedule,
@@ -230,10 +232,13 @@ impl<K: PairKernel, R: RollingResistance> InstalledLaw for LawBundle<K, R> {
             }
             builder.add(StepSystems::Wall, compute_wall_forces::<K, R>);
         }
-        KernelOutputs {
+        let outputs = KernelOutputs {
             torques: K::HAS_TANGENTIAL || R::PAIR_TORQUE,
             spin_capped_rolling: R::SPIN_CAP,
-        }
+            pair_rolling_torque: R::PAIR_TORQUE,
+        };
+        world.insert_resource(outputs);
+        outputs
     }
 
     fn pair_probe(&self) -> Box<dyn ContactProbe> {

@@ -162,6 +162,7 @@ scree_contact::register_law! {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use scree_contact::ContactLaw;
 
     fn law(poisson: Real) -> ZhouHertzMindlin {
         toml::from_str(
