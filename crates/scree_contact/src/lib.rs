@@ -16,6 +16,7 @@
 //! `scree laws`, the "did you mean" message for a misspelt model, and the conformance tests that
 //! run for every registered law. See `docs/adding-a-contact-law.md`.
 
+pub mod elastic;
 mod kernel;
 mod law;
 pub mod rolling;

@@ -1,3 +1,4 @@
+use scree_contact::elastic::{effective_modulus, effective_shear_modulus, hertz_collision_time};
 use scree_contact::{InstalledLaw, LawParts, OwnSpinCap, check_friction};
 use scree_core::{ConfigError, ConfigResult, Real, format_number};
 use serde::{Deserialize, Serialize};
@@ -63,24 +64,12 @@ fn check_elastic(
     Ok(())
 }
 
-/// E = Y/(1−σ²), Pa.
-fn plane_modulus(young: Real, poisson: Real) -> Real {
-    young / (1.0 - poisson * poisson)
-}
-
-/// G = Y/(2(1+σ)), Pa.
-fn shear_modulus(young: Real, poisson: Real) -> Real {
-    young / (2.0 * (1.0 + poisson))
-}
-
 impl ZhouHertzMindlin {
     /// Kernel against a body of material (`young`, `poisson`): Zhou's E = 2E* and E*/(4G*).
     fn kernel_against(&self, young: Real, poisson: Real) -> ZhouKernel {
         let (y1, s1) = (self.young_modulus, self.poisson_ratio);
-        let e_star = 1.0 / (1.0 / plane_modulus(y1, s1) + 1.0 / plane_modulus(young, poisson));
-        let g_star = 1.0
-            / ((2.0 - s1) / shear_modulus(y1, s1)
-                + (2.0 - poisson) / shear_modulus(young, poisson));
+        let e_star = effective_modulus(y1, s1, young, poisson);
+        let g_star = effective_shear_modulus(y1, s1, young, poisson);
         ZhouKernel {
             normal: ZhouNormalKernel {
                 modulus: 2.0 * e_star,
@@ -128,12 +117,13 @@ scree_contact::register_law! {
     }
 
     fn collision_time(&self, effective_mass: Real, effective_radius: Real, speed: Real) -> Real {
-        // Elastic Hertz (Johnson 1985): k = (2/3)E√R̄, δmax = (5m*v²/(4k))^{2/5}, t_c = 2.9433·δmax/v.
-        let k = 2.0 / 3.0
-            * plane_modulus(self.young_modulus, self.poisson_ratio)
-            * effective_radius.sqrt();
-        let delta = (5.0 * effective_mass * speed * speed / (4.0 * k)).powf(0.4);
-        2.943_275 * delta / speed
+        let (y, s) = (self.young_modulus, self.poisson_ratio);
+        hertz_collision_time(
+            effective_modulus(y, s, y, s),
+            effective_mass,
+            effective_radius,
+            speed,
+        )
     }
 
     fn elastic_properties(&self) -> Option<(Real, Real)> {
