@@ -1,0 +1,327 @@
+use scree_contact::elastic::{effective_modulus, effective_shear_modulus, hertz_collision_time};
+use scree_contact::{InstalledLaw, LawParts, RelativeSpin, check_friction};
+use scree_core::{ConfigError, ConfigResult, Real};
+use serde::{Deserialize, Serialize};
+
+use crate::kernel::{HertzMindlinKernel, HertzNormalKernel};
+use crate::restitution::{damping_for_restitution, liggghts_damping};
+
+/// `[contact]` table of `model = "hertz_mindlin"` (see the crate documentation).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HertzMindlin {
+    /// Young's modulus Y of the particles, Pa.
+    pub young_modulus: Real,
+    /// Poisson's ratio σ of the particles, dimensionless, −1 < σ ≤ 0.5.
+    pub poisson_ratio: Real,
+    /// Normal coefficient of restitution e of particle–particle contacts, dimensionless,
+    /// 0 < e ≤ 1.
+    pub restitution: Real,
+    /// Sliding friction coefficient μ, dimensionless.
+    pub sliding_friction: Real,
+    /// Rolling friction coefficient μr, dimensionless.
+    pub rolling_friction: Real,
+    /// Clamp the normal force at zero (default); `false` lets the damping pull at the end of a
+    /// contact.
+    #[serde(default = "yes")]
+    pub clamp_normal_force: bool,
+    /// How e becomes the damping constant: `exact` (default) or `liggghts`.
+    #[serde(default)]
+    pub restitution_mapping: RestitutionMapping,
+    /// Damp the tangential spring too (default, as LIGGGHTS does).
+    #[serde(default = "yes")]
+    pub tangential_damping: bool,
+    /// Wall material and wall contact coefficients; the particles' own when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall: Option<WallMaterial>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// How the configured restitution e sets the damping constant d of γ = d·√(S·m*).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RestitutionMapping {
+    /// d such that a normal impact rebounds with exactly e (the contact equation, integrated).
+    #[default]
+    Exact,
+    /// LIGGGHTS' d = −2√(5/6)·ln e/√(ln²e + π²), exact only for a linear spring.
+    Liggghts,
+}
+
+/// The walls' material and contact coefficients, `[contact.wall]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallMaterial {
+    /// Young's modulus of the walls, Pa.
+    pub young_modulus: Real,
+    /// Poisson's ratio of the walls, dimensionless, −1 < σ ≤ 0.5.
+    pub poisson_ratio: Real,
+    /// Restitution of particle–wall contacts, dimensionless, 0 < e ≤ 1; the particles' when
+    /// absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restitution: Option<Real>,
+    /// Sliding friction of particle–wall contacts, dimensionless; the particles' when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sliding_friction: Option<Real>,
+    /// Rolling friction of particle–wall contacts, dimensionless; the particles' when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rolling_friction: Option<Real>,
+}
+
+fn check_elastic(prefix: &str, young: Real, poisson: Real) -> ConfigResult<()> {
+    ConfigError::check_positive(&format!("{prefix}.young_modulus"), young, "Pa")?;
+    ConfigError::check_range(
+        &format!("{prefix}.poisson_ratio"),
+        poisson,
+        Some((-1.0, true)),
+        Some((0.5, false)),
+        "dimensionless",
+    )?;
+    Ok(())
+}
+
+fn check_restitution(key: &str, e: Real) -> ConfigResult<()> {
+    ConfigError::check_range(
+        key,
+        e,
+        Some((0.0, true)),
+        Some((1.0, false)),
+        "dimensionless",
+    )?;
+    Ok(())
+}
+
+impl HertzMindlin {
+    /// The wall's Young's modulus (Pa), Poisson's ratio, restitution, sliding and rolling
+    /// friction, each the particles' where `[contact.wall]` does not give it.
+    fn wall_values(&self) -> (Real, Real, Real, Real, Real) {
+        match self.wall {
+            Some(w) => (
+                w.young_modulus,
+                w.poisson_ratio,
+                w.restitution.unwrap_or(self.restitution),
+                w.sliding_friction.unwrap_or(self.sliding_friction),
+                w.rolling_friction.unwrap_or(self.rolling_friction),
+            ),
+            None => (
+                self.young_modulus,
+                self.poisson_ratio,
+                self.restitution,
+                self.sliding_friction,
+                self.rolling_friction,
+            ),
+        }
+    }
+
+    /// The damping constant d (dimensionless) of γ = d·√(S·m*) for restitution `e`, by the
+    /// configured mapping (the exact one with the configured clamp).
+    pub fn damping(&self, e: Real) -> Real {
+        match self.restitution_mapping {
+            RestitutionMapping::Exact => damping_for_restitution(e, self.clamp_normal_force),
+            RestitutionMapping::Liggghts => liggghts_damping(e),
+        }
+    }
+
+    /// Kernel against a body of material (`young` Pa, `poisson`), with damping constant
+    /// `damping` and sliding friction `mu`.
+    fn kernel_against(
+        &self,
+        young: Real,
+        poisson: Real,
+        damping: Real,
+        mu: Real,
+    ) -> HertzMindlinKernel {
+        let (y, s) = (self.young_modulus, self.poisson_ratio);
+        HertzMindlinKernel {
+            normal: HertzNormalKernel {
+                effective_modulus: effective_modulus(y, s, young, poisson),
+                damping,
+                clamp: self.clamp_normal_force,
+            },
+            effective_shear_modulus: effective_shear_modulus(y, s, young, poisson),
+            sliding_friction: mu,
+            tangential_damping: self.tangential_damping,
+        }
+    }
+}
+
+scree_contact::register_law! {
+    name: "hertz_mindlin",
+    summary: "Hertz-Mindlin as in LIGGGHTS (model hertz tangential history): restitution-mapped damping, Mindlin spring with history, rolling friction",
+    example: include_str!("../example.toml"),
+    impl ContactLaw for HertzMindlin {
+    fn validate(&self) -> ConfigResult<Vec<String>> {
+        check_elastic("contact", self.young_modulus, self.poisson_ratio)?;
+        check_restitution("contact.restitution", self.restitution)?;
+        check_friction(self.sliding_friction, self.rolling_friction)?;
+        if let Some(w) = &self.wall {
+            check_elastic("contact.wall", w.young_modulus, w.poisson_ratio)?;
+            if let Some(e) = w.restitution {
+                check_restitution("contact.wall.restitution", e)?;
+            }
+            if let Some(mu) = w.sliding_friction {
+                ConfigError::check_non_negative(
+                    "contact.wall.sliding_friction",
+                    mu,
+                    "dimensionless",
+                )?;
+            }
+            if let Some(mu_r) = w.rolling_friction {
+                ConfigError::check_non_negative(
+                    "contact.wall.rolling_friction",
+                    mu_r,
+                    "dimensionless",
+                )?;
+            }
+        }
+        Ok(Vec::new())
+    }
+
+    fn sliding_friction(&self) -> Real {
+        self.sliding_friction.max(self.wall_values().3)
+    }
+
+    fn rolling_friction(&self) -> Real {
+        self.rolling_friction.max(self.wall_values().4)
+    }
+
+    fn collision_time(&self, effective_mass: Real, effective_radius: Real, speed: Real) -> Real {
+        let (y, s) = (self.young_modulus, self.poisson_ratio);
+        hertz_collision_time(
+            effective_modulus(y, s, y, s),
+            effective_mass,
+            effective_radius,
+            speed,
+        )
+    }
+
+    fn elastic_properties(&self) -> Option<(Real, Real)> {
+        Some((self.young_modulus, self.poisson_ratio))
+    }
+
+    fn build(&self) -> ConfigResult<Box<dyn InstalledLaw>> {
+        let (young, poisson, e_wall, mu_wall, mu_r_wall) = self.wall_values();
+        let d_pair = self.damping(self.restitution);
+        let d_wall = if e_wall == self.restitution {
+            d_pair
+        } else {
+            self.damping(e_wall)
+        };
+        let pair = self.kernel_against(
+            self.young_modulus,
+            self.poisson_ratio,
+            d_pair,
+            self.sliding_friction,
+        );
+        let wall = self.kernel_against(young, poisson, d_wall, mu_wall);
+        let rolling = |coefficient| RelativeSpin { coefficient };
+        Ok(LawParts {
+            pair,
+            wall,
+            friction: self.sliding_friction() > 0.0,
+            rolling: (self.rolling_friction > 0.0 || mu_r_wall > 0.0)
+                .then(|| (rolling(self.rolling_friction), rolling(mu_r_wall))),
+        }
+        .boxed())
+    }
+}
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use scree_contact::ContactLaw;
+
+    fn law(extra: &str) -> HertzMindlin {
+        let text = include_str!("../example.toml").replace("model = \"hertz_mindlin\"\n", "");
+        toml::from_str(&format!("{text}{extra}")).unwrap()
+    }
+
+    #[test]
+    fn example_is_valid_and_defaults_apply() {
+        let l = law("");
+        assert!(l.validate().unwrap().is_empty());
+        let minimal: HertzMindlin = toml::from_str(
+            "young_modulus = 1e9\npoisson_ratio = 0.3\nrestitution = 0.5\nsliding_friction = 0.1\nrolling_friction = 0.0",
+        )
+        .unwrap();
+        assert!(minimal.clamp_normal_force && minimal.tangential_damping);
+        assert_eq!(minimal.restitution_mapping, RestitutionMapping::Exact);
+    }
+
+    #[test]
+    fn identical_materials_mix_to_hertz_and_mindlin() {
+        let l = law("");
+        let k = l.kernel_against(4.8e10, 0.2, 0.0, 0.3);
+        let e_star = 4.8e10 / (2.0 * 0.96);
+        let g_star = 4.8e10 / 2.4 / 3.6;
+        assert!((k.normal.effective_modulus - e_star).abs() < 1e-9 * e_star);
+        assert!((k.effective_shear_modulus - g_star).abs() < 1e-9 * g_star);
+    }
+
+    #[test]
+    fn errors_name_key_value_range_and_unit() {
+        let wall = "[wall]\nyoung_modulus = 1e9\npoisson_ratio = 0.3\n";
+        let cases = [
+            (
+                HertzMindlin {
+                    restitution: 0.0,
+                    ..law("")
+                },
+                "`contact.restitution` = 0 is out of range: allowed 0 < value ≤ 1 (dimensionless)",
+            ),
+            (
+                HertzMindlin {
+                    poisson_ratio: 0.6,
+                    ..law("")
+                },
+                "`contact.poisson_ratio` = 0.6 is out of range: allowed -1 < value ≤ 0.5",
+            ),
+            (
+                law(&format!("{wall}sliding_friction = -0.1")),
+                "`contact.wall.sliding_friction` = -0.1 is out of range: allowed value ≥ 0",
+            ),
+            (
+                law(&format!("{wall}restitution = 1.5")),
+                "`contact.wall.restitution` = 1.5 is out of range: allowed 0 < value ≤ 1",
+            ),
+            (
+                law(&format!("{wall}rolling_friction = -0.02")),
+                "`contact.wall.rolling_friction` = -0.02 is out of range: allowed value ≥ 0",
+            ),
+        ];
+        for (l, expected) in cases {
+            let err = l.validate().unwrap_err().to_string();
+            assert!(err.contains(expected), "{err}");
+        }
+        assert!(
+            law(&format!("{wall}rolling_friction = 0.02"))
+                .validate()
+                .is_ok()
+        );
+    }
+
+    #[test]
+    fn wall_values_default_to_the_particles() {
+        let l = law("[wall]\nyoung_modulus = 1e9\npoisson_ratio = 0.3\nsliding_friction = 0.0\n");
+        assert_eq!(l.wall_values(), (1e9, 0.3, 0.9, 0.0, 0.01));
+        assert_eq!(l.sliding_friction(), 0.3);
+    }
+
+    #[test]
+    fn unknown_keys_are_rejected() {
+        let e = toml::from_str::<HertzMindlin>(
+            "young_modulus = 1.0\npoisson_ratio = 0.2\nrestitution = 0.5\nsliding_friction = 0.1\nrolling_friction = 0.0\nrestitution_map = \"exact\"",
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("restitution_map"), "{e}");
+        let e = toml::from_str::<HertzMindlin>(
+            "young_modulus = 1.0\npoisson_ratio = 0.2\nrestitution = 0.5\nsliding_friction = 0.1\nrolling_friction = 0.0\nrestitution_mapping = \"tsuji\"",
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("liggghts"), "{e}");
+    }
+}
