@@ -201,7 +201,8 @@ fn two(x: [Vec3; 2], v: [Vec3; 2], w: [Vec3; 2], r: [Real; 2]) -> SceneSetup {
     }
 }
 
-fn with_floor(p: ParticleInit) -> SceneSetup {
+/// One sphere `p` and the plane y = 0 (normal +y), without gravity.
+pub fn with_floor(p: ParticleInit) -> SceneSetup {
     let mut particles = Particles::default();
     particles.push(p);
     SceneSetup {

@@ -38,6 +38,23 @@ pub fn hertz_collision_time(
     2.943_275 * delta / speed
 }
 
+/// [`hertz_collision_time`] of two bodies of one material (Young's modulus `young`, Pa;
+/// Poisson's ratio `poisson`), s: what a Hertzian law's `ContactLaw::collision_time` returns.
+pub fn hertz_collision_time_of(
+    young: Real,
+    poisson: Real,
+    effective_mass: Real,
+    effective_radius: Real,
+    speed: Real,
+) -> Real {
+    hertz_collision_time(
+        effective_modulus(young, poisson, young, poisson),
+        effective_mass,
+        effective_radius,
+        speed,
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,4 +1,4 @@
-use scree_contact::elastic::{effective_modulus, effective_shear_modulus, hertz_collision_time};
+use scree_contact::elastic::{effective_modulus, effective_shear_modulus, hertz_collision_time_of};
 use scree_contact::{InstalledLaw, LawParts, RelativeSpin, check_friction};
 use scree_core::{ConfigError, ConfigResult, Real};
 use serde::{Deserialize, Serialize};
@@ -189,9 +189,9 @@ scree_contact::register_law! {
     }
 
     fn collision_time(&self, effective_mass: Real, effective_radius: Real, speed: Real) -> Real {
-        let (y, s) = (self.young_modulus, self.poisson_ratio);
-        hertz_collision_time(
-            effective_modulus(y, s, y, s),
+        hertz_collision_time_of(
+            self.young_modulus,
+            self.poisson_ratio,
             effective_mass,
             effective_radius,
             speed,

@@ -8,8 +8,8 @@
 //! then is set rolling at 0.07 m/s.
 
 use scree_config::SceneSetup;
-use scree_conformance::{ImpactSpec, Target, by_id};
-use scree_core::{ParticleInit, Particles, Real, Vec3};
+use scree_conformance::{ImpactSpec, Target, by_id, with_floor};
+use scree_core::{ParticleInit, Real, Vec3};
 use scree_engine::Simulation;
 use scree_testkit::chung_ooi::Material;
 // The law under test: naming its crate links its registration.
@@ -20,27 +20,15 @@ const G: Real = 9.81;
 const MU_R: Real = 0.1;
 
 fn floor_setup() -> SceneSetup {
-    let mut particles = Particles::default();
-    particles.push(ParticleInit {
+    let mut setup = with_floor(ParticleInit {
         position: Vec3::new(0.0, R, 0.0),
         velocity: Vec3::ZERO,
         angular_velocity: Vec3::ZERO,
         radius: R,
         density: 2500.0,
     });
-    SceneSetup {
-        particles,
-        walls: vec![scree_walls::Wall {
-            name: "floor".into(),
-            shape: scree_walls::WallShape::Plane {
-                point: Vec3::ZERO,
-                normal: Vec3::Y,
-            },
-            motion: Default::default(),
-        }],
-        gravity: Vec3::new(0.0, -G, 0.0),
-        periodic: Default::default(),
-    }
+    setup.gravity = Vec3::new(0.0, -G, 0.0);
+    setup
 }
 
 #[test]
