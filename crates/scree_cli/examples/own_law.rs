@@ -5,8 +5,20 @@
 //!
 //! Run it with `cargo run --release -p scree_cli --example own_law -- laws`.
 
-use scree_contact::{ContactForce, ContactPoint, InstalledLaw, LawBundle, NoRolling, PairKernel};
-use scree_core::{ConfigError, ConfigResult, Real};
+use scree_contact::{
+    ContactForce, ContactPoint, InstalledLaw, LawBundle, LawKey, NoRolling, PairKernel,
+};
+use scree_core::{ConfigResult, Real};
+
+/// The keys of `[contact]`: validation and `scree laws --describe` read them.
+const KEYS: &[LawKey] = &[LawKey {
+    key: "stiffness",
+    unit: "N/m",
+    lower: Some((0.0, true)),
+    upper: None,
+    default: "required",
+    meaning: "spring stiffness k",
+}];
 
 /// `[contact]` of `model = "example_spring"`.
 #[derive(Debug, serde::Serialize, serde::Deserialize)]
@@ -37,10 +49,12 @@ impl PairKernel for SpringKernel {
 scree_contact::register_law! {
     name: "example_spring",
     summary: "frictionless linear spring k·δ (an out-of-tree example law)",
+    equations: "F_n = k·δn, no tangential force, no rolling resistance",
+    keys: KEYS,
     example: "model = \"example_spring\"\nstiffness = 1.0e4\n",
     impl ContactLaw for ExampleSpring {
         fn validate(&self) -> ConfigResult<Vec<String>> {
-            ConfigError::check_positive("contact.stiffness", self.stiffness, "N/m")?;
+            scree_contact::check_keys(self, KEYS)?;
             Ok(Vec::new())
         }
         fn sliding_friction(&self) -> Real {

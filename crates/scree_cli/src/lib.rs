@@ -175,8 +175,13 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// List the registered contact laws and scene kinds.
-    Laws,
+    /// List the registered contact laws and scene kinds; `--describe NAME` prints a law's
+    /// equations, its keys with units and ranges, and an example table.
+    Laws {
+        /// A contact law to describe.
+        #[arg(long, value_name = "NAME")]
+        describe: Option<String>,
+    },
     /// Print the systems a scene's schedule runs, per set.
     Schedule {
         #[command(flatten)]
@@ -321,7 +326,18 @@ fn run(cli: Cli) -> Result<(), RunError> {
             let report = bench::run(&config, checkpoint.as_ref().map(|c| &c.0), steps)?;
             print_report(&report, json, |r| r.to_string());
         }
-        Command::Laws => {
+        Command::Laws {
+            describe: Some(name),
+        } => {
+            let laws = scree_contact::registered_laws();
+            let names: Vec<&str> = laws.iter().map(|l| l.name).collect();
+            let law = laws
+                .iter()
+                .find(|l| l.name == name)
+                .ok_or_else(|| ConfigError::unknown_name("contact model", &name, &names))?;
+            print!("{}", scree_contact::describe(law));
+        }
+        Command::Laws { describe: None } => {
             println!("contact laws ([contact] model = ...):");
             for law in scree_contact::registered_laws() {
                 println!("  {:<24} {}", law.name, law.summary);

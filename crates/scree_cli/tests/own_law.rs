@@ -1,6 +1,7 @@
 //! The out-of-tree plugin path: `examples/own_law.rs` builds a full `scree` from
 //! `scree_cli::main()` and a law of its own, with no edit of scree's crates. Its `scree laws`
-//! lists the built-in laws and its own, and runs an impact with it.
+//! lists the built-in laws and its own, describes it from its key table, and runs an impact
+//! with it.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -32,6 +33,19 @@ fn a_plugin_authors_scree_lists_and_runs_their_law() {
     ] {
         assert!(text.contains(law), "{law} missing:\n{text}");
     }
+    let described = Command::new(own_scree())
+        .args(["laws", "--describe", "example_spring"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&described.stdout);
+    assert!(
+        described.status.success()
+            && text.contains("F_n = k·δn")
+            && text.contains("stiffness")
+            && text.contains("N/m")
+            && text.contains("value > 0"),
+        "{text}"
+    );
     let pair = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../configs/impact/base_pair.toml");
     let impact = Command::new(own_scree())

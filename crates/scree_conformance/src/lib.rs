@@ -15,6 +15,8 @@
 //! assertion does. The law's example TOML is parsed into the law (as the `[contact]` table of an
 //! impact scene of spheres of R = 1.5 mm, 2500 kg/m³, at the speed where the pair overlap reaches
 //! about 2 % of R), and the law is checked, by its probes and through the engine, for:
+//! - its key table naming every key of its example, and driving its validation: each bounded key
+//!   of the example set just outside its range is refused with an error naming `contact.<key>`;
 //! - its example parsing into its own model;
 //! - zero force at zero overlap, and a small repulsive normal force at a tiny overlap; no load at
 //!   exactly touching spheres (or sphere and wall), even while approaching;
@@ -54,6 +56,7 @@ pub fn check_law(name: &str) {
 
 /// Runs every check on the law of `reg` (its example table is the law checked).
 pub fn check_registration(reg: &LawRegistration) {
+    the_key_table_covers_the_example_and_drives_validation(reg);
     let case = case_of(reg);
     examples_parse_into_their_own_model(&case);
     zero_force_at_zero_overlap_small_repulsion_at_tiny_overlap(&case);
@@ -74,6 +77,56 @@ struct LawCase {
     name: &'static str,
     example: &'static str,
     speed: Real,
+}
+
+fn the_key_table_covers_the_example_and_drives_validation(reg: &LawRegistration) {
+    let example: toml::Table = toml::from_str(reg.example)
+        .unwrap_or_else(|e| panic!("{}: example does not parse: {e}", reg.name));
+    let mut keys = Vec::new();
+    for (k, v) in &example {
+        match v {
+            toml::Value::Table(t) => keys.extend(t.keys().map(|sub| format!("{k}.{sub}"))),
+            _ if k == "model" => {}
+            _ => keys.push(k.clone()),
+        }
+    }
+    for k in &keys {
+        assert!(
+            reg.keys.iter().any(|d| d.key == k),
+            "{}: key `{k}` of the example is not in the law's key table",
+            reg.name
+        );
+    }
+    for declared in reg.keys {
+        let Some(Some(number)) = example
+            .get(declared.key)
+            .map(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as Real)))
+        else {
+            continue;
+        };
+        let outside = match (declared.lower, declared.upper) {
+            (Some((lo, _)), _) => lo - 1.0 - lo.abs(),
+            (None, Some((hi, _))) => hi + 1.0 + hi.abs(),
+            (None, None) => continue,
+        };
+        assert!(number.is_finite());
+        let mut table = example.clone();
+        table.insert(declared.key.to_string(), toml::Value::Float(outside));
+        let law: Box<dyn ContactLaw> = toml::Value::Table(table)
+            .try_into()
+            .unwrap_or_else(|e| panic!("{}: {e}", reg.name));
+        let error = law
+            .validate()
+            .err()
+            .unwrap_or_else(|| panic!("{}: {} = {outside} accepted", reg.name, declared.key))
+            .to_string();
+        assert!(
+            error.contains(&format!("contact.{}", declared.key)) && error.contains(declared.unit),
+            "{}: {} = {outside} refused with `{error}`",
+            reg.name,
+            declared.key
+        );
+    }
 }
 
 /// The case of the law registered as `reg`: its example, and the impact speed at which its pair

@@ -1,4 +1,4 @@
-use scree_core::{ConfigError, ConfigResult, Real, Vec3};
+use scree_core::{Real, Vec3};
 
 /// Geometry and kinematics of one contact, as seen from body i (a particle) against body j
 /// (another particle, or a wall of infinite radius and mass).
@@ -41,14 +41,6 @@ impl ContactPoint {
             _ => Vec3::ZERO,
         }
     }
-}
-
-/// Checks the friction coefficients every law has: `contact.sliding_friction` and
-/// `contact.rolling_friction`, both dimensionless and ≥ 0.
-pub fn check_friction(sliding: Real, rolling: Real) -> ConfigResult<()> {
-    ConfigError::check_non_negative("contact.sliding_friction", sliding, "dimensionless")?;
-    ConfigError::check_non_negative("contact.rolling_friction", rolling, "dimensionless")?;
-    Ok(())
 }
 
 /// What a kernel returns for one contact.

@@ -50,6 +50,10 @@ pub struct LawRegistration {
     pub name: &'static str,
     /// One line on what the law is.
     pub summary: &'static str,
+    /// The law's equations in plain text, for `scree laws --describe`.
+    pub equations: &'static str,
+    /// The keys of its `[contact]` table, with units and ranges (see [`crate::LawKey`]).
+    pub keys: &'static [crate::LawKey],
     /// A complete `[contact]` table in TOML that deserializes to the law.
     pub example: &'static str,
 }

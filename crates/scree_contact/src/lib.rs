@@ -18,13 +18,15 @@
 
 pub mod elastic;
 mod kernel;
+pub mod keys;
 mod law;
 pub mod rolling;
 mod systems;
 
 #[doc(hidden)]
 pub use inventory as __inventory;
-pub use kernel::{ContactForce, ContactPoint, NormalForce, NormalOnly, PairKernel, check_friction};
+pub use kernel::{ContactForce, ContactPoint, NormalForce, NormalOnly, PairKernel};
+pub use keys::{LawKey, check_keys, describe};
 pub use law::{
     ContactLaw, ContactProbe, HasNormal, InstalledLaw, KernelOutputs, LawBundle, LawParts,
     LawRegistration, SceneNeeds, registered_laws,
@@ -32,13 +34,15 @@ pub use law::{
 pub use rolling::{NoRolling, OwnSpinCap, RelativeSpin, RollingContact, RollingResistance};
 
 /// Registers a contact law, naming it once: the `model` name of its `[contact]` table (the
-/// typetag name), its one-line summary and a complete example table, for `scree laws`, the
-/// "did you mean" message and the conformance suite.
+/// typetag name), its one-line summary, its equations, its key table and a complete example
+/// table, for `scree laws`, the "did you mean" message and the conformance suite.
 ///
 /// ```ignore
 /// scree_contact::register_law! {
 ///     name: "my_law",
 ///     summary: "what it is, in one line",
+///     equations: "F_n = k·δ ...",
+///     keys: KEYS,
 ///     example: include_str!("../example.toml"),
 ///     impl ContactLaw for MyLaw {
 ///         // validate, sliding_friction, rolling_friction, collision_time,
@@ -53,6 +57,8 @@ macro_rules! register_law {
     (
         name: $name:tt,
         summary: $summary:expr,
+        equations: $equations:expr,
+        keys: $keys:expr,
         example: $example:expr,
         impl ContactLaw for $law:ty { $($body:tt)* }
     ) => {
@@ -65,6 +71,8 @@ macro_rules! register_law {
             $crate::LawRegistration {
                 name: $name,
                 summary: $summary,
+                equations: $equations,
+                keys: $keys,
                 example: $example,
             }
         }

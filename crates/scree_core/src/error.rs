@@ -92,23 +92,10 @@ impl ConfigError {
         if value.is_finite() && ok_lo && ok_hi {
             return Ok(value);
         }
-        let allowed = match (
-            lo.map(|(l, o)| (format_number(l), o)),
-            hi.map(|(h, o)| (format_number(h), o)),
-        ) {
-            (Some((l, lo_open)), Some((h, hi_open))) => format!(
-                "{l} {} value {} {h}",
-                if lo_open { "<" } else { "≤" },
-                if hi_open { "<" } else { "≤" }
-            ),
-            (Some((l, open)), None) => format!("value {} {l}", if open { ">" } else { "≥" }),
-            (None, Some((h, open))) => format!("value {} {h}", if open { "<" } else { "≤" }),
-            (None, None) => "a finite number".to_string(),
-        };
         Err(ConfigError::OutOfRange {
             key: key.to_string(),
             value,
-            allowed,
+            allowed: allowed_range(lo, hi),
             unit: unit.to_string(),
         })
     }
@@ -174,5 +161,23 @@ mod tests {
             e.to_string().contains("did you mean `zhou_hertz_mindlin`?"),
             "{e}"
         );
+    }
+}
+
+/// The range of [`ConfigError::check_range`] in words: `0 < value ≤ 1`, `value ≥ 0`, or
+/// `a finite number` without bounds (bounds as `(value, excluded)`).
+pub fn allowed_range(lo: Option<(Real, bool)>, hi: Option<(Real, bool)>) -> String {
+    match (
+        lo.map(|(l, o)| (format_number(l), o)),
+        hi.map(|(h, o)| (format_number(h), o)),
+    ) {
+        (Some((l, lo_open)), Some((h, hi_open))) => format!(
+            "{l} {} value {} {h}",
+            if lo_open { "<" } else { "≤" },
+            if hi_open { "<" } else { "≤" }
+        ),
+        (Some((l, open)), None) => format!("value {} {l}", if open { ">" } else { "≥" }),
+        (None, Some((h, open))) => format!("value {} {h}", if open { "<" } else { "≤" }),
+        (None, None) => "a finite number".to_string(),
     }
 }

@@ -25,7 +25,7 @@ pub mod tagged;
 
 pub use atomic_file::{write_atomic, write_atomic_with};
 pub use clock::{Gravity, SimClock};
-pub use error::{ConfigError, ConfigResult, Location};
+pub use error::{ConfigError, ConfigResult, Location, allowed_range};
 pub use loads::Loads;
 pub use number::{format_lower_bound, format_number};
 pub use particles::{ParticleInit, Particles, gather, is_permutation};

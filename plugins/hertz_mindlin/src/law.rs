@@ -1,6 +1,6 @@
 use scree_contact::elastic::{effective_modulus, effective_shear_modulus, hertz_collision_time_of};
-use scree_contact::{InstalledLaw, LawParts, RelativeSpin, check_friction};
-use scree_core::{ConfigError, ConfigResult, Real};
+use scree_contact::{InstalledLaw, LawKey, LawParts, RelativeSpin, check_keys};
+use scree_core::{ConfigResult, Real};
 use serde::{Deserialize, Serialize};
 
 use crate::kernel::{HertzMindlinKernel, HertzNormalKernel};
@@ -71,28 +71,122 @@ pub struct WallMaterial {
     pub rolling_friction: Option<Real>,
 }
 
-fn check_elastic(prefix: &str, young: Real, poisson: Real) -> ConfigResult<()> {
-    ConfigError::check_positive(&format!("{prefix}.young_modulus"), young, "Pa")?;
-    ConfigError::check_range(
-        &format!("{prefix}.poisson_ratio"),
-        poisson,
-        Some((-1.0, true)),
-        Some((0.5, false)),
-        "dimensionless",
-    )?;
-    Ok(())
-}
+/// The keys of the `[contact]` table, with their units and ranges: what validation checks and
+/// `scree laws --describe` prints.
+pub const KEYS: &[LawKey] = &[
+    LawKey {
+        key: "young_modulus",
+        unit: "Pa",
+        lower: Some((0.0, true)),
+        upper: None,
+        default: "required",
+        meaning: "Young's modulus Y of the particles",
+    },
+    LawKey {
+        key: "poisson_ratio",
+        unit: "dimensionless",
+        lower: Some((-1.0, true)),
+        upper: Some((0.5, false)),
+        default: "required",
+        meaning: "Poisson's ratio σ",
+    },
+    LawKey {
+        key: "restitution",
+        unit: "dimensionless",
+        lower: Some((0.0, true)),
+        upper: Some((1.0, false)),
+        default: "required",
+        meaning: "normal restitution e of particle pairs",
+    },
+    LawKey {
+        key: "sliding_friction",
+        unit: "dimensionless",
+        lower: Some((0.0, false)),
+        upper: None,
+        default: "required",
+        meaning: "μ; 0 (with the walls') keeps no tangential history",
+    },
+    LawKey {
+        key: "rolling_friction",
+        unit: "dimensionless",
+        lower: Some((0.0, false)),
+        upper: None,
+        default: "required",
+        meaning: "μr of the torque μr·R*·|F_n| on the relative spin",
+    },
+    LawKey {
+        key: "restitution_mapping",
+        unit: "",
+        lower: None,
+        upper: None,
+        default: "\"exact\"",
+        meaning: "\"exact\" (damping gives e) or \"liggghts\" (β = ln e/√(ln²e + π²))",
+    },
+    LawKey {
+        key: "tangential_damping",
+        unit: "",
+        lower: None,
+        upper: None,
+        default: "true",
+        meaning: "damp the tangential spring as LIGGGHTS does",
+    },
+    LawKey {
+        key: "clamp_normal_force",
+        unit: "",
+        lower: None,
+        upper: None,
+        default: "true",
+        meaning: "clamp F_n ≥ 0",
+    },
+    LawKey {
+        key: "wall.young_modulus",
+        unit: "Pa",
+        lower: Some((0.0, true)),
+        upper: None,
+        default: "particles'",
+        meaning: "Young's modulus of the walls",
+    },
+    LawKey {
+        key: "wall.poisson_ratio",
+        unit: "dimensionless",
+        lower: Some((-1.0, true)),
+        upper: Some((0.5, false)),
+        default: "particles'",
+        meaning: "Poisson's ratio of the walls",
+    },
+    LawKey {
+        key: "wall.restitution",
+        unit: "dimensionless",
+        lower: Some((0.0, true)),
+        upper: Some((1.0, false)),
+        default: "particles'",
+        meaning: "restitution against walls",
+    },
+    LawKey {
+        key: "wall.sliding_friction",
+        unit: "dimensionless",
+        lower: Some((0.0, false)),
+        upper: None,
+        default: "particles'",
+        meaning: "μ against walls",
+    },
+    LawKey {
+        key: "wall.rolling_friction",
+        unit: "dimensionless",
+        lower: Some((0.0, false)),
+        upper: None,
+        default: "particles'",
+        meaning: "μr against walls",
+    },
+];
 
-fn check_restitution(key: &str, e: Real) -> ConfigResult<()> {
-    ConfigError::check_range(
-        key,
-        e,
-        Some((0.0, true)),
-        Some((1.0, false)),
-        "dimensionless",
-    )?;
-    Ok(())
-}
+/// The law's equations, for `scree laws --describe`.
+const EQUATIONS: &str = "\
+E* = 1/((1−σ₁²)/Y₁ + (1−σ₂²)/Y₂), G* = 1/((2−σ₁)/G₁ + (2−σ₂)/G₂), R*, m* effective, δ overlap
+normal:     F_n = k_n·δ − d·√(m*·S_n)·v_n, k_n = (4/3)E*√(R*δ), S_n = 2E*√(R*δ) (clamped at 0)
+            d from e: exactly (the contact ODE, solved once) or LIGGGHTS' 2√(5/6)·|β|
+tangential: F_t = −k_t·δs − d·√(m*·S_t)·v_t, k_t = S_t = 8G*√(R*δ), |F_t| ≤ μ|F_n| (δs truncated)
+rolling:    T_i = −min(μr·R*·|F_n|, cap)·ω̂_r = −T_j, ω_r = (ω_i − ω_j) without its torsion";
 
 impl HertzMindlin {
     /// The wall's Young's modulus (Pa), Poisson's ratio, restitution, sliding and rolling
@@ -151,32 +245,12 @@ impl HertzMindlin {
 scree_contact::register_law! {
     name: "hertz_mindlin",
     summary: "Hertz-Mindlin as in LIGGGHTS (model hertz tangential history): restitution-mapped damping, Mindlin spring with history, rolling friction",
+    equations: EQUATIONS,
+    keys: KEYS,
     example: include_str!("../example.toml"),
     impl ContactLaw for HertzMindlin {
     fn validate(&self) -> ConfigResult<Vec<String>> {
-        check_elastic("contact", self.young_modulus, self.poisson_ratio)?;
-        check_restitution("contact.restitution", self.restitution)?;
-        check_friction(self.sliding_friction, self.rolling_friction)?;
-        if let Some(w) = &self.wall {
-            check_elastic("contact.wall", w.young_modulus, w.poisson_ratio)?;
-            if let Some(e) = w.restitution {
-                check_restitution("contact.wall.restitution", e)?;
-            }
-            if let Some(mu) = w.sliding_friction {
-                ConfigError::check_non_negative(
-                    "contact.wall.sliding_friction",
-                    mu,
-                    "dimensionless",
-                )?;
-            }
-            if let Some(mu_r) = w.rolling_friction {
-                ConfigError::check_non_negative(
-                    "contact.wall.rolling_friction",
-                    mu_r,
-                    "dimensionless",
-                )?;
-            }
-        }
+        check_keys(self, KEYS)?;
         Ok(Vec::new())
     }
 

@@ -1,5 +1,5 @@
-use scree_contact::{InstalledLaw, LawParts, OwnSpinCap, check_friction};
-use scree_core::{ConfigError, ConfigResult, PI, Real};
+use scree_contact::{InstalledLaw, LawKey, LawParts, OwnSpinCap, check_keys};
+use scree_core::{ConfigResult, PI, Real};
 use serde::{Deserialize, Serialize};
 
 use crate::kernel::{LinearKernel, LinearNormalKernel};
@@ -21,6 +21,57 @@ pub struct LinearSpringDashpot {
     pub rolling_friction: Real,
 }
 
+/// The keys of the `[contact]` table, with their units and ranges: what validation checks and
+/// `scree laws --describe` prints.
+pub const KEYS: &[LawKey] = &[
+    LawKey {
+        key: "normal_stiffness",
+        unit: "N/m",
+        lower: Some((0.0, true)),
+        upper: None,
+        default: "required",
+        meaning: "k_n",
+    },
+    LawKey {
+        key: "tangential_stiffness",
+        unit: "N/m",
+        lower: Some((0.0, true)),
+        upper: None,
+        default: "2/7 of k_n",
+        meaning: "k_t",
+    },
+    LawKey {
+        key: "restitution",
+        unit: "dimensionless",
+        lower: Some((0.0, true)),
+        upper: Some((1.0, false)),
+        default: "required",
+        meaning: "normal restitution e, mapped exactly to the damping ratio",
+    },
+    LawKey {
+        key: "sliding_friction",
+        unit: "dimensionless",
+        lower: Some((0.0, false)),
+        upper: None,
+        default: "required",
+        meaning: "μ; 0 keeps no tangential history",
+    },
+    LawKey {
+        key: "rolling_friction",
+        unit: "dimensionless",
+        lower: Some((0.0, false)),
+        upper: None,
+        default: "required",
+        meaning: "μr of −μr·R_i·|F_n|·ω̂_i; 0 runs no rolling code",
+    },
+];
+
+/// The law's equations, for `scree laws --describe`.
+const EQUATIONS: &str = "\
+normal:     F_n = k_n·δn − 2ζ·√(m*·k_n)·(v_ij·n̂), ζ = −ln e/√(π² + ln² e)
+tangential: F_t = −k_t·δs, |F_t| ≤ μ|F_n| (δs truncated there), δs turned into the tangent plane
+rolling:    −μr·R_i·|F_n|·ω̂_i on each sphere of a contact, capped so it never reverses a spin";
+
 impl LinearSpringDashpot {
     /// Damping ratio ζ = −ln e/√(π² + ln² e) that gives restitution e, dimensionless.
     pub fn damping_ratio(&self) -> Real {
@@ -39,21 +90,12 @@ impl LinearSpringDashpot {
 scree_contact::register_law! {
     name: "linear_spring_dashpot",
     summary: "linear spring-dashpot (Cundall & Strack 1979), restitution mapped exactly to damping, Coulomb-capped tangential spring",
+    equations: EQUATIONS,
+    keys: KEYS,
     example: include_str!("../example.toml"),
     impl ContactLaw for LinearSpringDashpot {
     fn validate(&self) -> ConfigResult<Vec<String>> {
-        ConfigError::check_positive("contact.normal_stiffness", self.normal_stiffness, "N/m")?;
-        if let Some(kt) = self.tangential_stiffness {
-            ConfigError::check_positive("contact.tangential_stiffness", kt, "N/m")?;
-        }
-        ConfigError::check_range(
-            "contact.restitution",
-            self.restitution,
-            Some((0.0, true)),
-            Some((1.0, false)),
-            "dimensionless",
-        )?;
-        check_friction(self.sliding_friction, self.rolling_friction)?;
+        check_keys(self, KEYS)?;
         Ok(Vec::new())
     }
 

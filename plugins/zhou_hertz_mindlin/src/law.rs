@@ -1,6 +1,6 @@
 use scree_contact::elastic::{effective_modulus, effective_shear_modulus, hertz_collision_time_of};
-use scree_contact::{InstalledLaw, LawParts, OwnSpinCap, check_friction};
-use scree_core::{ConfigError, ConfigResult, Real, format_number};
+use scree_contact::{InstalledLaw, LawKey, LawParts, OwnSpinCap, check_keys};
+use scree_core::{ConfigResult, Real, format_number};
 use serde::{Deserialize, Serialize};
 
 use crate::kernel::{ZhouKernel, ZhouNormalKernel};
@@ -41,27 +41,92 @@ pub struct WallMaterial {
     pub poisson_ratio: Real,
 }
 
-fn check_elastic(
-    prefix: &str,
-    young: Real,
-    poisson: Real,
-    warnings: &mut Vec<String>,
-) -> ConfigResult<()> {
-    ConfigError::check_positive(&format!("{prefix}.young_modulus"), young, "Pa")?;
-    ConfigError::check_range(
-        &format!("{prefix}.poisson_ratio"),
-        poisson,
-        Some((-1.0, true)),
-        Some((1.0, true)),
-        "dimensionless",
-    )?;
-    if poisson > 0.5 {
-        warnings.push(format!(
-            "{prefix}.poisson_ratio = {} is above 0.5, outside the range of isotropic elastic solids (accepted, as explored by Qi et al. 2015)",
+/// The keys of the `[contact]` table, with their units and ranges: what validation checks and
+/// `scree laws --describe` prints.
+pub const KEYS: &[LawKey] = &[
+    LawKey {
+        key: "young_modulus",
+        unit: "Pa",
+        lower: Some((0.0, true)),
+        upper: None,
+        default: "required",
+        meaning: "Young's modulus Y of the particles",
+    },
+    LawKey {
+        key: "poisson_ratio",
+        unit: "dimensionless",
+        lower: Some((-1.0, true)),
+        upper: Some((1.0, true)),
+        default: "required",
+        meaning: "Poisson's ratio σ (a warning above 0.5)",
+    },
+    LawKey {
+        key: "sliding_friction",
+        unit: "dimensionless",
+        lower: Some((0.0, false)),
+        upper: None,
+        default: "required",
+        meaning: "μ; 0 keeps no tangential history",
+    },
+    LawKey {
+        key: "rolling_friction",
+        unit: "dimensionless",
+        lower: Some((0.0, false)),
+        upper: None,
+        default: "required",
+        meaning: "μr of −μr·R_i·|F_n|·ω̂_i; 0 runs no rolling code",
+    },
+    LawKey {
+        key: "normal_damping",
+        unit: "s",
+        lower: Some((0.0, false)),
+        upper: None,
+        default: "required",
+        meaning: "η_n of eq. 3",
+    },
+    LawKey {
+        key: "clamp_normal_force",
+        unit: "",
+        lower: None,
+        upper: None,
+        default: "true",
+        meaning: "clamp F_n ≥ 0 (false: eq. 3 literally)",
+    },
+    LawKey {
+        key: "wall.young_modulus",
+        unit: "Pa",
+        lower: Some((0.0, true)),
+        upper: None,
+        default: "particles'",
+        meaning: "Young's modulus of the walls",
+    },
+    LawKey {
+        key: "wall.poisson_ratio",
+        unit: "dimensionless",
+        lower: Some((-1.0, true)),
+        upper: Some((1.0, true)),
+        default: "particles'",
+        meaning: "Poisson's ratio of the walls",
+    },
+];
+
+/// The law's equations, for `scree laws --describe`.
+const EQUATIONS: &str = "\
+E = Y/(1−σ²), R̄ = R_i R_j/(R_i+R_j), overlap δn, n̂ from j to i
+normal (eq. 3):   F_n = [(2/3)·E·√R̄·δn^{3/2} − η_n·E·√R̄·√δn·(v_ij·n̂)] n̂ (clamped at 0)
+tangential (4–5): F_s = −μ|F_n|·[1 − (1 − min(|δs|, δs,max)/δs,max)^{3/2}]·δ̂s,
+                  δs,max = μ·(2−σ)/(2(1−σ))·δn
+rolling (eq. 2):  −μr·R_i·|F_n|·ω̂_i on each sphere of a contact, capped so it never reverses a spin
+walls: R̄ = R_i, m* = m_i; E → 2E*, (2−σ)/(2(1−σ)) → E*/(4G*) for another wall material";
+
+/// The warning for a Poisson's ratio above the isotropic-elastic bound of 0.5.
+fn poisson_warning(key: &str, poisson: Real) -> Option<String> {
+    (poisson > 0.5).then(|| {
+        format!(
+            "{key} = {} is above 0.5, outside the range of isotropic elastic solids (accepted, as explored by Qi et al. 2015)",
             format_number(poisson)
-        ));
-    }
-    Ok(())
+        )
+    })
 }
 
 impl ZhouHertzMindlin {
@@ -85,27 +150,20 @@ impl ZhouHertzMindlin {
 scree_contact::register_law! {
     name: "zhou_hertz_mindlin",
     summary: "Zhou et al. (1999): Hertz + viscous damping, Mindlin tangential, rolling friction (Qi et al. 2015)",
+    equations: EQUATIONS,
+    keys: KEYS,
     example: include_str!("../example.toml"),
     impl ContactLaw for ZhouHertzMindlin {
     fn validate(&self) -> ConfigResult<Vec<String>> {
-        let mut warnings = Vec::new();
-        check_elastic(
-            "contact",
-            self.young_modulus,
-            self.poisson_ratio,
-            &mut warnings,
-        )?;
-        check_friction(self.sliding_friction, self.rolling_friction)?;
-        ConfigError::check_non_negative("contact.normal_damping", self.normal_damping, "s")?;
-        if let Some(w) = &self.wall {
-            check_elastic(
-                "contact.wall",
-                w.young_modulus,
-                w.poisson_ratio,
-                &mut warnings,
-            )?;
-        }
-        Ok(warnings)
+        check_keys(self, KEYS)?;
+        Ok([
+            poisson_warning("contact.poisson_ratio", self.poisson_ratio),
+            self.wall
+                .and_then(|w| poisson_warning("contact.wall.poisson_ratio", w.poisson_ratio)),
+        ]
+        .into_iter()
+        .flatten()
+        .collect())
     }
 
     fn sliding_friction(&self) -> Real {
