@@ -129,6 +129,24 @@ impl ConfigError {
     }
 }
 
+/// The range of [`ConfigError::check_range`] in words: `0 < value ≤ 1`, `value ≥ 0`, or
+/// `a finite number` without bounds (bounds as `(value, excluded)`).
+pub fn allowed_range(lo: Option<(Real, bool)>, hi: Option<(Real, bool)>) -> String {
+    match (
+        lo.map(|(l, o)| (format_number(l), o)),
+        hi.map(|(h, o)| (format_number(h), o)),
+    ) {
+        (Some((l, lo_open)), Some((h, hi_open))) => format!(
+            "{l} {} value {} {h}",
+            if lo_open { "<" } else { "≤" },
+            if hi_open { "<" } else { "≤" }
+        ),
+        (Some((l, open)), None) => format!("value {} {l}", if open { ">" } else { "≥" }),
+        (None, Some((h, open))) => format!("value {} {h}", if open { "<" } else { "≤" }),
+        (None, None) => "a finite number".to_string(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -161,23 +179,5 @@ mod tests {
             e.to_string().contains("did you mean `zhou_hertz_mindlin`?"),
             "{e}"
         );
-    }
-}
-
-/// The range of [`ConfigError::check_range`] in words: `0 < value ≤ 1`, `value ≥ 0`, or
-/// `a finite number` without bounds (bounds as `(value, excluded)`).
-pub fn allowed_range(lo: Option<(Real, bool)>, hi: Option<(Real, bool)>) -> String {
-    match (
-        lo.map(|(l, o)| (format_number(l), o)),
-        hi.map(|(h, o)| (format_number(h), o)),
-    ) {
-        (Some((l, lo_open)), Some((h, hi_open))) => format!(
-            "{l} {} value {} {h}",
-            if lo_open { "<" } else { "≤" },
-            if hi_open { "<" } else { "≤" }
-        ),
-        (Some((l, open)), None) => format!("value {} {l}", if open { ">" } else { "≥" }),
-        (None, Some((h, open))) => format!("value {} {h}", if open { "<" } else { "≤" }),
-        (None, None) => "a finite number".to_string(),
     }
 }
