@@ -67,7 +67,7 @@ fn assert_out_of_range(e: &ConfigError, key: &str, value: Real, allowed: &str, u
         value: v,
         allowed: a,
         unit: u,
-    } = e
+    } = e.inner()
     else {
         panic!("not a range error: {e:?}");
     };
@@ -141,7 +141,24 @@ fn out_of_range_values_name_key_value_range_and_unit() {
         let (path, raw) = set.split_once('=').unwrap();
         let (table, field) = path.split_once('.').unwrap();
         let edited = edit(text, table, field, raw);
-        assert_eq!(error(&edited, &[]), by_override, "{set}: file vs --set");
+        let by_file = error(&edited, &[]);
+        assert_eq!(by_file.inner(), by_override.inner(), "{set}: file vs --set");
+        // Each says where the value came from: the override, or its line and column.
+        assert!(
+            by_override
+                .to_string()
+                .ends_with(&format!("(from --set {set})")),
+            "{by_override}"
+        );
+        let line = edited
+            .lines()
+            .position(|l| l.trim_start().starts_with(&format!("{field} =")))
+            .unwrap()
+            + 1;
+        assert!(
+            matches!(&by_file, ConfigError::Located { at: Location::File { line: l, .. }, .. } if *l == line),
+            "{by_file} (want line {line})"
+        );
     }
 }
 
@@ -242,8 +259,8 @@ fn overrides_are_checked_like_the_file() {
         "dimensionless",
     );
     assert_eq!(
-        error(&edit(&base(), "contact", "poisson_ratio", "2.0"), &[]),
-        e
+        error(&edit(&base(), "contact", "poisson_ratio", "2.0"), &[]).inner(),
+        e.inner()
     );
     // A value of the wrong type is refused, naming the key.
     let e = error(&base(), &["contact.poisson_ratio=\"half\""]).to_string();

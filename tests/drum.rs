@@ -292,13 +292,12 @@ fn bad_drum_configs_name_key_value_range_and_unit() {
         e.contains("scene.fill_level") && e.contains("scene.particles"),
         "{e}"
     );
-    assert!(matches!(
-        scree_config::SceneConfig::from_toml(
-            &config_file("drum/small.toml"),
-            &["scene.fill_level=2".into()]
-        ),
-        Err(ConfigError::OutOfRange { .. })
-    ));
+    let e = scree_config::SceneConfig::from_toml(
+        &config_file("drum/small.toml"),
+        &["scene.fill_level=2".into()],
+    )
+    .unwrap_err();
+    assert!(matches!(e.inner(), ConfigError::OutOfRange { .. }), "{e:?}");
 }
 
 /// The pairs of `list` as (smaller id, larger id) → image shift (m), checked to be oriented by

@@ -195,7 +195,19 @@ impl SceneConfig {
         let laws: Vec<&str> = registered_laws().iter().map(|l| l.name).collect();
         check_registered_name(&table, "contact", "model", "contact model", &laws)?;
         let config: SceneConfig = schema::deserialize(table, text, overrides)?;
-        let warnings = config.validate()?;
+        let warnings = config.validate().map_err(|e| {
+            let key = match &e {
+                ConfigError::OutOfRange { key, .. } | ConfigError::Invalid { key, .. } => key,
+                _ => return e,
+            };
+            match schema::locate_key(text, overrides, key) {
+                Some(at) => ConfigError::Located {
+                    error: Box::new(e),
+                    at,
+                },
+                None => e,
+            }
+        })?;
         Ok((config, warnings))
     }
 

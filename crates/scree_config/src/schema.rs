@@ -42,7 +42,7 @@ pub(crate) fn deserialize<T: DeserializeOwned>(
         };
         let at = match overrides.iter().find(set_here) {
             Some(o) => Location::Override(o.clone()),
-            None => locate(document, e.path()),
+            None => locate(document, &segments_of(e.path())),
         };
         // toml appends the key it was reading (`\n\nin `diameter``); the path says it in full.
         let message = e.into_inner().message().to_string();
@@ -64,26 +64,86 @@ fn tag_first(table: &mut toml::Table, tag: &str) {
     table.extend(rest);
 }
 
-/// Line and column in `document` of the value at `path`, or of its deepest ancestor written
-/// there (a missing key: its table).
-fn locate(document: &str, path: &Path) -> Location {
-    let mut start = 0;
-    if let Ok(root) = DeTable::parse(document) {
-        let root = DeValue::Table(root.into_inner());
-        let mut node = &root;
-        for segment in path.iter() {
-            let child = match (segment, node) {
-                (Segment::Map { key }, DeValue::Table(t)) => {
-                    t.iter().find(|(k, _)| k.get_ref() == key).map(|(_, v)| v)
-                }
-                (Segment::Seq { index }, DeValue::Array(a)) => a.get(*index),
-                _ => None,
-            };
-            let Some(child) = child else { break };
-            start = child.span().start;
-            node = child.get_ref();
+/// One step of a key path: a table key or an array index.
+enum Step {
+    Key(String),
+    Index(usize),
+}
+
+fn segments_of(path: &Path) -> Vec<Step> {
+    path.iter()
+        .filter_map(|segment| match segment {
+            Segment::Map { key } => Some(Step::Key(key.clone())),
+            Segment::Seq { index } => Some(Step::Index(*index)),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The steps of a dotted key as errors write it (`walls[1].radius`), `None` when it is not one
+/// (several keys, words).
+fn steps_of_key(key: &str) -> Option<Vec<Step>> {
+    let mut steps = Vec::new();
+    for part in key.split('.') {
+        let (name, rest) = part.split_once('[').unwrap_or((part, ""));
+        if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+            return None;
+        }
+        steps.push(Step::Key(name.to_string()));
+        for index in rest.split('[').filter(|i| !i.is_empty()) {
+            steps.push(Step::Index(index.trim_end_matches(']').parse().ok()?));
         }
     }
+    Some(steps)
+}
+
+/// Where the value of a refused `key` was given: the `--set` override that set it, or its line
+/// and column in `document` when the file holds it; `None` when neither does.
+pub(crate) fn locate_key(document: &str, overrides: &[String], key: &str) -> Option<Location> {
+    let set_here = |o: &&String| {
+        split_override(o).is_some_and(|(k, _)| key == k || key.starts_with(&format!("{k}.")))
+    };
+    if let Some(o) = overrides.iter().find(set_here) {
+        return Some(Location::Override(o.clone()));
+    }
+    let (start, complete) = walk(document, &steps_of_key(key)?);
+    complete.then(|| position(document, start))
+}
+
+/// Line and column in `document` of the value at `steps`, or of its deepest ancestor written
+/// there (a missing key: its table).
+fn locate(document: &str, steps: &[Step]) -> Location {
+    position(document, walk(document, steps).0)
+}
+
+/// The byte offset of the value at `steps` in `document`, or of its deepest ancestor written
+/// there, and whether every step was found.
+fn walk(document: &str, steps: &[Step]) -> (usize, bool) {
+    let Ok(root) = DeTable::parse(document) else {
+        return (0, false);
+    };
+    let root = DeValue::Table(root.into_inner());
+    let mut node = &root;
+    let mut start = 0;
+    for step in steps {
+        let child = match (step, node) {
+            (Step::Key(key), DeValue::Table(t)) => {
+                t.iter().find(|(k, _)| k.get_ref() == key).map(|(_, v)| v)
+            }
+            (Step::Index(i), DeValue::Array(a)) => a.get(*i),
+            _ => None,
+        };
+        let Some(child) = child else {
+            return (start, false);
+        };
+        start = child.span().start;
+        node = child.get_ref();
+    }
+    (start, true)
+}
+
+/// The line and column (from 1, in characters) of byte offset `start` of `document`.
+fn position(document: &str, start: usize) -> Location {
     let before = document.get(..start).unwrap_or("");
     Location::File {
         line: before.matches('\n').count() + 1,

@@ -53,6 +53,14 @@ pub enum ConfigError {
     /// The file could not be read or parsed.
     #[error("{0}")]
     Parse(String),
+    /// A value refused by a check, with where it was given.
+    #[error("{error} ({at})")]
+    Located {
+        /// The refusal (a range or validity error naming the key).
+        error: Box<ConfigError>,
+        /// Where the value was given.
+        at: Location,
+    },
 }
 
 /// Where a value of a scene was given: in the file or on the command line.
@@ -79,6 +87,14 @@ impl std::fmt::Display for Location {
 }
 
 impl ConfigError {
+    /// The refusal itself, without where the value was given.
+    pub fn inner(&self) -> &ConfigError {
+        match self {
+            ConfigError::Located { error, .. } => error.inner(),
+            other => other,
+        }
+    }
+
     /// Checks `lo < value < hi` (bounds excluded where `*_open`), naming key and unit on failure.
     pub fn check_range(
         key: &str,
