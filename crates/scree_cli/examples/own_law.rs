@@ -11,14 +11,12 @@ use scree_contact::{
 use scree_core::{ConfigResult, Real};
 
 /// The keys of `[contact]`: validation and `scree laws --describe` read them.
-const KEYS: &[LawKey] = &[LawKey {
-    key: "stiffness",
-    unit: "N/m",
-    lower: Some((0.0, true)),
-    upper: None,
-    default: "required",
-    meaning: "spring stiffness k",
-}];
+const KEYS: &[LawKey] = &[LawKey::positive(
+    "stiffness",
+    "N/m",
+    "required",
+    "spring stiffness k",
+)];
 
 /// `[contact]` of `model = "example_spring"`.
 #[derive(Debug, serde::Serialize, serde::Deserialize)]

@@ -26,6 +26,50 @@ pub struct LawKey {
 }
 
 impl LawKey {
+    /// A key whose value must be > 0.
+    pub const fn positive(
+        key: &'static str,
+        unit: &'static str,
+        default: &'static str,
+        meaning: &'static str,
+    ) -> Self {
+        Self::between(key, unit, Some((0.0, true)), None, default, meaning)
+    }
+
+    /// A key whose value must be ≥ 0.
+    pub const fn non_negative(
+        key: &'static str,
+        unit: &'static str,
+        default: &'static str,
+        meaning: &'static str,
+    ) -> Self {
+        Self::between(key, unit, Some((0.0, false)), None, default, meaning)
+    }
+
+    /// A key whose value lies between `lower` and `upper` (each `(bound, excluded)`).
+    pub const fn between(
+        key: &'static str,
+        unit: &'static str,
+        lower: Option<(Real, bool)>,
+        upper: Option<(Real, bool)>,
+        default: &'static str,
+        meaning: &'static str,
+    ) -> Self {
+        Self {
+            key,
+            unit,
+            lower,
+            upper,
+            default,
+            meaning,
+        }
+    }
+
+    /// A key of words or a switch: no unit, no bounds.
+    pub const fn word(key: &'static str, default: &'static str, meaning: &'static str) -> Self {
+        Self::between(key, "", None, None, default, meaning)
+    }
+
     /// The allowed range in words, or `"—"` for a key without bounds.
     pub fn range(&self) -> String {
         match (self.lower, self.upper) {
@@ -100,22 +144,15 @@ mod tests {
     }
 
     const KEYS: &[LawKey] = &[
-        LawKey {
-            key: "young_modulus",
-            unit: "Pa",
-            lower: Some((0.0, true)),
-            upper: None,
-            default: "required",
-            meaning: "Young's modulus",
-        },
-        LawKey {
-            key: "wall.restitution",
-            unit: "dimensionless",
-            lower: Some((0.0, true)),
-            upper: Some((1.0, false)),
-            default: "restitution",
-            meaning: "restitution against walls",
-        },
+        LawKey::positive("young_modulus", "Pa", "required", "Young's modulus"),
+        LawKey::between(
+            "wall.restitution",
+            "dimensionless",
+            Some((0.0, true)),
+            Some((1.0, false)),
+            "restitution",
+            "restitution against walls",
+        ),
     ];
 
     #[test]

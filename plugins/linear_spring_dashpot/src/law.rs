@@ -24,46 +24,28 @@ pub struct LinearSpringDashpot {
 /// The keys of the `[contact]` table, with their units and ranges: what validation checks and
 /// `scree laws --describe` prints.
 pub const KEYS: &[LawKey] = &[
-    LawKey {
-        key: "normal_stiffness",
-        unit: "N/m",
-        lower: Some((0.0, true)),
-        upper: None,
-        default: "required",
-        meaning: "k_n",
-    },
-    LawKey {
-        key: "tangential_stiffness",
-        unit: "N/m",
-        lower: Some((0.0, true)),
-        upper: None,
-        default: "2/7 of k_n",
-        meaning: "k_t",
-    },
-    LawKey {
-        key: "restitution",
-        unit: "dimensionless",
-        lower: Some((0.0, true)),
-        upper: Some((1.0, false)),
-        default: "required",
-        meaning: "normal restitution e, mapped exactly to the damping ratio",
-    },
-    LawKey {
-        key: "sliding_friction",
-        unit: "dimensionless",
-        lower: Some((0.0, false)),
-        upper: None,
-        default: "required",
-        meaning: "μ; 0 keeps no tangential history",
-    },
-    LawKey {
-        key: "rolling_friction",
-        unit: "dimensionless",
-        lower: Some((0.0, false)),
-        upper: None,
-        default: "required",
-        meaning: "μr of −μr·R_i·|F_n|·ω̂_i; 0 runs no rolling code",
-    },
+    LawKey::positive("normal_stiffness", "N/m", "required", "k_n"),
+    LawKey::positive("tangential_stiffness", "N/m", "2/7 of k_n", "k_t"),
+    LawKey::between(
+        "restitution",
+        "dimensionless",
+        Some((0.0, true)),
+        Some((1.0, false)),
+        "required",
+        "normal restitution e, mapped exactly to the damping ratio",
+    ),
+    LawKey::non_negative(
+        "sliding_friction",
+        "dimensionless",
+        "required",
+        "μ; 0 keeps no tangential history",
+    ),
+    LawKey::non_negative(
+        "rolling_friction",
+        "dimensionless",
+        "required",
+        "μr of −μr·R_i·|F_n|·ω̂_i; 0 runs no rolling code",
+    ),
 ];
 
 /// The law's equations, for `scree laws --describe`.
