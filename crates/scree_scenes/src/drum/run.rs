@@ -795,6 +795,7 @@ const FAILURE_STATE: &str = "failure.vtp";
 /// `summary.json`, `field.csv`, `profile.csv`, `field.png` and `profile.png` to
 /// `options.out_dir`, with checkpoints in `<out_dir>/checkpoint`.
 pub fn run_drum(config: &SceneConfig, options: &RunOptions) -> Result<DrumOutcome, RunError> {
+    drum_of(config)?;
     check_output_dir(&options.out_dir)?;
     let run = DrumRun::new(config, options.progress)?;
     drive(run, options)
