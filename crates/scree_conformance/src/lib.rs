@@ -98,34 +98,45 @@ fn the_key_table_covers_the_example_and_drives_validation(reg: &LawRegistration)
         );
     }
     for declared in reg.keys {
-        let Some(Some(number)) = example
-            .get(declared.key)
-            .map(|v| v.as_float().or_else(|| v.as_integer().map(|i| i as Real)))
-        else {
+        let path: Vec<&str> = declared.key.split('.').collect();
+        let root = toml::Value::Table(example.clone());
+        let present = path
+            .iter()
+            .try_fold(&root, |node, part| node.get(part))
+            .is_some_and(|v| v.is_float() || v.is_integer());
+        if !present {
             continue;
-        };
-        let outside = match (declared.lower, declared.upper) {
-            (Some((lo, _)), _) => lo - 1.0 - lo.abs(),
-            (None, Some((hi, _))) => hi + 1.0 + hi.abs(),
-            (None, None) => continue,
-        };
-        assert!(number.is_finite());
-        let mut table = example.clone();
-        table.insert(declared.key.to_string(), toml::Value::Float(outside));
-        let law: Box<dyn ContactLaw> = toml::Value::Table(table)
-            .try_into()
-            .unwrap_or_else(|e| panic!("{}: {e}", reg.name));
-        let error = law
-            .validate()
-            .err()
-            .unwrap_or_else(|| panic!("{}: {} = {outside} accepted", reg.name, declared.key))
-            .to_string();
-        assert!(
-            error.contains(&format!("contact.{}", declared.key)) && error.contains(declared.unit),
-            "{}: {} = {outside} refused with `{error}`",
-            reg.name,
-            declared.key
-        );
+        }
+        let outside = [
+            declared.lower.map(|(lo, _)| lo - 1.0 - lo.abs()),
+            declared.upper.map(|(hi, _)| hi + 1.0 + hi.abs()),
+        ];
+        for value in outside.into_iter().flatten() {
+            let mut table = toml::Value::Table(example.clone());
+            let (last, parents) = path.split_last().expect("a key has a name");
+            let mut node = &mut table;
+            for part in parents {
+                node = node.get_mut(part).expect("present above");
+            }
+            node.as_table_mut()
+                .expect("a table holds the key")
+                .insert(last.to_string(), toml::Value::Float(value));
+            let law: Box<dyn ContactLaw> = table
+                .try_into()
+                .unwrap_or_else(|e| panic!("{}: {e}", reg.name));
+            let error = law
+                .validate()
+                .err()
+                .unwrap_or_else(|| panic!("{}: {} = {value} accepted", reg.name, declared.key))
+                .to_string();
+            assert!(
+                error.contains(&format!("contact.{}", declared.key))
+                    && error.contains(declared.unit),
+                "{}: {} = {value} refused with `{error}`",
+                reg.name,
+                declared.key
+            );
+        }
     }
 }
 
@@ -341,10 +352,14 @@ fn audit(name: &str, sim: &mut Simulation, mu: Real, mu_r: Real) -> Audit {
         };
         let tolerance = 1e-12 * lever0 * scale;
         if outputs.pair_rolling_torque {
+            // Against the relative rolling spin of the step's start (the wall is at rest).
+            let spin = before[0].spin - before.get(1).map_or(Vec3::ZERO, |b| b.spin);
+            let rolling_spin = spin - spin.dot(n) * n;
             assert!(
                 rolled.length() <= mu_r * r_star * fnorm.abs() * (1.0 + 1e-12) + tolerance
-                    && rolled.dot(n).abs() <= tolerance,
-                "{name}: rolling torque {rolled} beyond μr R* |F_n| = {} or twisting",
+                    && rolled.dot(n).abs() <= tolerance
+                    && rolled.dot(rolling_spin) <= tolerance * rolling_spin.length(),
+                "{name}: rolling torque {rolled} beyond μr R* |F_n| = {}, twisting, or not against the relative spin {rolling_spin}",
                 mu_r * r_star * fnorm.abs()
             );
         } else {

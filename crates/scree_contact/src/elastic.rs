@@ -10,10 +10,17 @@ pub fn shear_modulus(young: Real, poisson: Real) -> Real {
     young / (2.0 * (1.0 + poisson))
 }
 
-/// Hertz effective modulus E*, Pa: 1/E* = (1−σ₁²)/Y₁ + (1−σ₂²)/Y₂ (Young's moduli in Pa,
-/// Poisson's ratios dimensionless). E/2 = Y/(2(1−σ²)) for identical materials.
+/// Plane-strain modulus E = Y/(1−σ²), Pa, from Young's modulus `young` (Pa) and Poisson's
+/// ratio `poisson` (dimensionless).
+pub fn plane_modulus(young: Real, poisson: Real) -> Real {
+    young / (1.0 - poisson * poisson)
+}
+
+/// Hertz effective modulus E*, Pa: 1/E* = 1/E₁ + 1/E₂ with E = Y/(1−σ²) (Young's moduli in Pa,
+/// Poisson's ratios dimensionless); E/2 for identical materials. Computed as the Zhou law has
+/// always computed it, so that law's results stay the same bit for bit.
 pub fn effective_modulus(young1: Real, poisson1: Real, young2: Real, poisson2: Real) -> Real {
-    1.0 / ((1.0 - poisson1 * poisson1) / young1 + (1.0 - poisson2 * poisson2) / young2)
+    1.0 / (1.0 / plane_modulus(young1, poisson1) + 1.0 / plane_modulus(young2, poisson2))
 }
 
 /// Mindlin effective shear modulus G*, Pa: 1/G* = (2−σ₁)/G₁ + (2−σ₂)/G₂ (Young's moduli in Pa,
@@ -23,23 +30,11 @@ pub fn effective_shear_modulus(young1: Real, poisson1: Real, young2: Real, poiss
         + (2.0 - poisson2) / shear_modulus(young2, poisson2))
 }
 
-/// Duration of an elastic Hertz collision, s (Johnson 1985, ch. 11): k = (4/3)E*√R*,
-/// δmax = (5m*v²/(4k))^{2/5}, t_c = 2.9433·δmax/v, for the effective modulus
-/// `effective_modulus` (Pa), mass `effective_mass` (kg), radius `effective_radius` (m) and the
-/// normal impact speed `speed` (m/s).
-pub fn hertz_collision_time(
-    effective_modulus: Real,
-    effective_mass: Real,
-    effective_radius: Real,
-    speed: Real,
-) -> Real {
-    let k = 4.0 / 3.0 * effective_modulus * effective_radius.sqrt();
-    let delta = (5.0 * effective_mass * speed * speed / (4.0 * k)).powf(0.4);
-    2.943_275 * delta / speed
-}
-
-/// [`hertz_collision_time`] of two bodies of one material (Young's modulus `young`, Pa;
-/// Poisson's ratio `poisson`), s: what a Hertzian law's `ContactLaw::collision_time` returns.
+/// Duration of an elastic Hertz collision of two bodies of one material (Young's modulus
+/// `young`, Pa; Poisson's ratio `poisson`), s (Johnson 1985, ch. 11): k = (2/3)E√R* with
+/// E = Y/(1−σ²) (that is, (4/3)E*√R*), δmax = (5m*v²/(4k))^{2/5}, t_c = 2.9433·δmax/v, for the
+/// effective mass `effective_mass` (kg), radius `effective_radius` (m) and the normal impact
+/// speed `speed` (m/s). What a Hertzian law's `ContactLaw::collision_time` returns.
 pub fn hertz_collision_time_of(
     young: Real,
     poisson: Real,
@@ -47,12 +42,9 @@ pub fn hertz_collision_time_of(
     effective_radius: Real,
     speed: Real,
 ) -> Real {
-    hertz_collision_time(
-        effective_modulus(young, poisson, young, poisson),
-        effective_mass,
-        effective_radius,
-        speed,
-    )
+    let k = 2.0 / 3.0 * plane_modulus(young, poisson) * effective_radius.sqrt();
+    let delta = (5.0 * effective_mass * speed * speed / (4.0 * k)).powf(0.4);
+    2.943_275 * delta / speed
 }
 
 #[cfg(test)]

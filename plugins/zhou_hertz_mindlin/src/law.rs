@@ -214,6 +214,43 @@ mod tests {
         assert!((k.slip_ratio - 1.7 / 1.4).abs() < 1e-12);
     }
 
+    /// The mixing and the collision time are the formulas the law has always used, bit for bit
+    /// (its results must not move when shared helpers change).
+    #[test]
+    fn mixing_and_collision_time_are_bit_for_bit_the_zhou_formulas() {
+        let plane = |y: Real, s: Real| y / (1.0 - s * s);
+        let shear = |y: Real, s: Real| y / (2.0 * (1.0 + s));
+        for (y, s) in [
+            (1.0e7, 0.45),
+            (1.0e9, 0.3),
+            (4.8e10, 0.2),
+            (1.0e7, 0.5),
+            (3.3e8, 0.9),
+        ] {
+            for (yw, sw) in [(y, s), (7.0e10, 0.3)] {
+                let l = ZhouHertzMindlin {
+                    young_modulus: y,
+                    poisson_ratio: s,
+                    ..law(0.3)
+                };
+                let k = l.kernel_against(yw, sw);
+                let e_star = 1.0 / (1.0 / plane(y, s) + 1.0 / plane(yw, sw));
+                let g_star = 1.0 / ((2.0 - s) / shear(y, s) + (2.0 - sw) / shear(yw, sw));
+                assert_eq!(k.normal.modulus.to_bits(), (2.0 * e_star).to_bits());
+                assert_eq!(k.slip_ratio.to_bits(), (e_star / (4.0 * g_star)).to_bits());
+            }
+            let l = ZhouHertzMindlin {
+                young_modulus: y,
+                poisson_ratio: s,
+                ..law(0.3)
+            };
+            let (m, r, v): (Real, Real, Real) = (1.7e-5, 7.5e-4, 0.384);
+            let k = 2.0 / 3.0 * plane(y, s) * r.sqrt();
+            let t = 2.943_275 * (5.0 * m * v * v / (4.0 * k)).powf(0.4) / v;
+            assert_eq!(l.collision_time(m, r, v).to_bits(), t.to_bits());
+        }
+    }
+
     #[test]
     fn poisson_ratio_range() {
         assert!(law(0.5).validate().unwrap().is_empty());
