@@ -5,6 +5,7 @@
 //! order-dependent sums, so results are bitwise identical whatever the thread count.
 
 use bevy_ecs::prelude::*;
+use rayon::iter::Either;
 use rayon::prelude::*;
 use scree_broadphase::NeighborList;
 use scree_core::{Loads, Particles, Real, SimClock, Vec3, Vec4, items_per_task};
@@ -142,14 +143,10 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
     let task = items_per_task(n, PARALLEL_PAIRS, PAIRS_PER_TASK);
     // Optional outputs split into the same tasks as the forces (absent ones as `None`).
     let tasks = n.div_ceil(task);
-    let (arms, rolls) = (
-        optional_chunks(torque_arm, task, tasks),
-        optional_chunks(rolling, task, tasks),
-    );
     force
         .par_chunks_mut(task)
         .zip(history.history.par_chunks_mut(task))
-        .zip(arms.into_par_iter().zip(rolls.into_par_iter()))
+        .zip(optional_chunks(torque_arm, task, tasks).zip(optional_chunks(rolling, task, tasks)))
         .enumerate()
         .for_each(|(t, ((f, h), (mut arm, mut roll)))| {
             for (local, (f, h)) in f.iter_mut().zip(h.iter_mut()).enumerate() {
@@ -166,12 +163,16 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
 }
 
 /// `v` in chunks of `task`, or `tasks` times `None` when `v` is empty (an output the law
-/// does not produce).
-fn optional_chunks(v: &mut [Vec4], task: usize, tasks: usize) -> Vec<Option<&mut [Vec4]>> {
+/// does not produce), as a parallel iterator that allocates nothing.
+fn optional_chunks(
+    v: &mut [Vec4],
+    task: usize,
+    tasks: usize,
+) -> impl IndexedParallelIterator<Item = Option<&mut [Vec4]>> {
     if v.is_empty() {
-        (0..tasks).map(|_| None).collect()
+        Either::Right((0..tasks).into_par_iter().map(|_| None))
     } else {
-        v.chunks_mut(task).map(Some).collect()
+        Either::Left(v.par_chunks_mut(task).map(Some))
     }
 }
 
