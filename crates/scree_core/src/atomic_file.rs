@@ -55,8 +55,8 @@ pub fn sync_parent(path: &Path) -> io::Result<()> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    // Directories cannot be opened for syncing on every platform; a failure to open is not an
-    // error of the write itself.
+    // Directories cannot be opened or synced on every platform and file system (some refuse
+    // fsync on a directory); neither failure is an error of the write itself, which is complete.
     match File::open(dir) {
         Ok(d) => d.sync_all().or(Ok(())),
         Err(_) => Ok(()),
