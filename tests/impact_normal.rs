@@ -24,8 +24,8 @@ use scree_testkit::elastic::effective_modulus;
 use scree_testkit::hertz::HertzImpact;
 use scree_testkit::restitution::{beta, pade_3_6, restitution_ode};
 use scree_tests::{
-    BASE, BASE_RADIUS, ImpactSpec, Target, bisect, config_file, impact, rel, run_through_contact,
-    zhou_contact,
+    BASE, BASE_RADIUS, ImpactSpec, Target, against_hertz, bisect, config_file, impact, rel,
+    run_through_contact, zhou_contact,
 };
 
 /// Tolerance of engine against Hertz theory and the restitution references (relative).
@@ -135,12 +135,7 @@ fn elastic_impacts_match_hertz() {
             let r = case
                 .spec(v, zhou_contact(case.material, 0.5, 0.002, 0.0))
                 .run();
-            let devs = [
-                ("max overlap", r.max_overlap_m, h.max_overlap(v)),
-                ("max force", r.max_normal_force_n, h.max_force(v)),
-                ("duration", r.contact_duration_s, h.contact_time(v)),
-            ];
-            for (k, (what, got, theory)) in devs.into_iter().enumerate() {
+            for (k, (what, got, theory)) in against_hertz(&r, &h, v).into_iter().enumerate() {
                 let d = rel(got, theory);
                 worst[k] = worst[k].max(d);
                 assert!(
@@ -193,9 +188,9 @@ fn base_wall_config_matches_elastic_hertz() {
     let h = HertzImpact::particle_wall_same(BASE.young, BASE.poisson, BASE_RADIUS, BASE.density);
     assert!((h.max_overlap(1.0) - 110.49e-6).abs() < 0.01e-6);
     assert!((h.max_force(1.0) - 0.39984).abs() < 1e-5);
-    assert!(rel(r.max_overlap_m, h.max_overlap(1.0)) < TOL);
-    assert!(rel(r.max_normal_force_n, h.max_force(1.0)) < TOL);
-    assert!(rel(r.contact_duration_s, h.contact_time(1.0)) < TOL);
+    for (what, got, theory) in against_hertz(&r, &h, 1.0) {
+        assert!(rel(got, theory) < TOL, "{what}: {got} vs Hertz {theory}");
+    }
     assert!((r.restitution_normal - 1.0).abs() < 1e-5);
 }
 
@@ -356,22 +351,13 @@ fn config_files_match_their_headers() {
         ),
     ];
     for (file, overrides, h, v, header, e) in cases {
-        let theory = [h.max_overlap(v), h.max_force(v), h.contact_time(v)];
         let r = impact(&config_file(file), overrides);
-        let got = [r.max_overlap_m, r.max_normal_force_n, r.contact_duration_s];
-        for k in 0..3 {
+        for ((what, got, theory), header) in against_hertz(&r, &h, v).into_iter().zip(header) {
             assert!(
-                rel(header[k], theory[k]) < 5e-4,
-                "{file}: header {k} {} vs {}",
-                header[k],
-                theory[k]
+                rel(header, theory) < 5e-4,
+                "{file}: header {what} {header} vs {theory}"
             );
-            assert!(
-                rel(got[k], theory[k]) < TOL,
-                "{file}: {k}: {} vs {}",
-                got[k],
-                theory[k]
-            );
+            assert!(rel(got, theory) < TOL, "{file}: {what}: {got} vs {theory}");
         }
         assert!(
             (r.restitution_normal - e).abs() < 1e-5,

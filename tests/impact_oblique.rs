@@ -12,11 +12,11 @@
 //!   relative and no tangential velocity appears. A control run with co-rotating spins (which do
 //!   slip) shows the check can fail.
 
+use scree_conformance::against_gross_sliding;
 use scree_core::Real;
 use scree_engine::Simulation;
 use scree_testkit::chung_ooi::{
-    TEST4_FRICTION, TEST4_RADIUS, TEST4_SPEED, gross_sliding_threshold, sliding_rebound_spin,
-    sliding_tangential_velocity_change,
+    TEST4_FRICTION, TEST4_RADIUS, TEST4_SPEED, gross_sliding_threshold,
 };
 use scree_tests::{by_id, config_file, impact, loads_of, rel, run_through_contact, scene};
 
@@ -26,18 +26,14 @@ fn gross_sliding_impact_matches_rigid_body_theory() {
     let (mut worst_dv, mut worst_spin) = (0.0 as Real, 0.0 as Real);
     for angle in [40.0 as Real, 45.0, 60.0, 80.0] {
         let r = impact(&text, &[&format!("scene.angle_deg={angle}")]);
-        let th = angle.to_radians();
-        let (vn, vt) = (TEST4_SPEED * th.cos(), TEST4_SPEED * th.sin());
-        let e = r.restitution_normal;
+        let s = against_gross_sliding(&r, TEST4_SPEED, angle, TEST4_FRICTION, TEST4_RADIUS);
+        let ((vn, vt), e) = (s.incoming, s.restitution);
         assert!(e > 0.95 && e < 1.0, "e = {e}");
         assert!(
             vt / vn > 1.1 * gross_sliding_threshold(TEST4_FRICTION, e),
             "{angle}° is not in gross sliding"
         );
-        let dv = vt * (1.0 - r.restitution_tangential.expect("oblique"));
-        let dv_theory = sliding_tangential_velocity_change(TEST4_FRICTION, e, vn);
-        let spin = -r.rebound_angular_velocity_rad_s;
-        let spin_theory = sliding_rebound_spin(TEST4_FRICTION, e, vn, TEST4_RADIUS);
+        let ((dv, dv_theory), (spin, spin_theory)) = (s.tangential_velocity_change, s.rebound_spin);
         worst_dv = worst_dv.max(rel(dv, dv_theory));
         worst_spin = worst_spin.max(rel(spin, spin_theory));
         assert!(

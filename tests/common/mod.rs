@@ -13,7 +13,9 @@ use scree_engine::Simulation;
 use scree_scenes::ImpactReport;
 use scree_testkit::chung_ooi::Material;
 
-pub use scree_conformance::{ImpactSpec, State, Target, by_id, geometry, loads_of};
+pub use scree_conformance::{
+    ImpactSpec, State, Target, against_hertz, by_id, geometry, loads_of, rel,
+};
 
 /// Base material of Qi et al. (2015), Table 1: Y = 1e7 Pa, σ = 0.5, ρ = 2500 kg/m³.
 pub const BASE: Material = Material {
@@ -49,11 +51,6 @@ pub fn touching_pairs(particles: &Particles, list: &scree_broadphase::NeighborLi
             (a.truncate() - b.truncate()).length() < a.w + b.w
         })
         .count()
-}
-
-/// Relative difference |a − b|/|b|.
-pub fn rel(a: f64, b: f64) -> f64 {
-    ((a - b) / b).abs()
 }
 
 /// Path of the workspace's `configs/` directory.

@@ -39,7 +39,10 @@ use scree_contact::{ContactLaw, ContactPoint, KernelOutputs, LawRegistration, re
 use scree_core::{ParticleInit, Particles, Real, Vec3};
 use scree_engine::Simulation;
 use scree_scenes::ImpactReport;
-use scree_testkit::chung_ooi::Material;
+use scree_testkit::chung_ooi::{
+    Material, sliding_rebound_spin, sliding_tangential_velocity_change,
+};
+use scree_testkit::hertz::HertzImpact;
 
 /// Runs every check on the registered law `name`; panics naming the law and the property when
 /// one fails, or when no law of that name is registered (with the registered names).
@@ -659,5 +662,64 @@ pub fn geometry(s: &[State]) -> (Vec3, Real) {
         let d = s[0].position - s[1].position;
         let dist = d.length();
         (d / dist, s[0].radius + s[1].radius - dist)
+    }
+}
+
+/// Relative difference |a − b|/|b|.
+pub fn rel(a: Real, b: Real) -> Real {
+    ((a - b) / b).abs()
+}
+
+/// An elastic normal impact's maximum overlap (m), maximum normal force (N) and contact
+/// duration (s), each as (name, measured, Hertz theory at the impact speed `speed`, m/s).
+pub fn against_hertz(
+    r: &ImpactReport,
+    h: &HertzImpact,
+    speed: Real,
+) -> [(&'static str, Real, Real); 3] {
+    [
+        ("max overlap", r.max_overlap_m, h.max_overlap(speed)),
+        ("max force", r.max_normal_force_n, h.max_force(speed)),
+        ("duration", r.contact_duration_s, h.contact_time(speed)),
+    ]
+}
+
+/// An oblique sphere–wall impact next to rigid-body theory of gross sliding (Chung & Ooi 2011).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlidingImpact {
+    /// Normal and tangential components of the impact velocity, m/s.
+    pub incoming: (Real, Real),
+    /// Measured normal restitution, dimensionless.
+    pub restitution: Real,
+    /// Measured change of the tangential velocity, m/s, and μ(1+e)v_n.
+    pub tangential_velocity_change: (Real, Real),
+    /// Measured rebound spin, rad/s, and (5/2)μ(1+e)v_n/R.
+    pub rebound_spin: (Real, Real),
+}
+
+/// The sliding impact of `r`, an impact at `speed` (m/s) and `angle_deg` from the normal of a
+/// sphere of radius `radius` (m) with sliding friction `friction`; the theory takes the measured
+/// restitution.
+pub fn against_gross_sliding(
+    r: &ImpactReport,
+    speed: Real,
+    angle_deg: Real,
+    friction: Real,
+    radius: Real,
+) -> SlidingImpact {
+    let th = angle_deg.to_radians();
+    let (vn, vt) = (speed * th.cos(), speed * th.sin());
+    let e = r.restitution_normal;
+    SlidingImpact {
+        incoming: (vn, vt),
+        restitution: e,
+        tangential_velocity_change: (
+            vt * (1.0 - r.restitution_tangential.unwrap_or(Real::NAN)),
+            sliding_tangential_velocity_change(friction, e, vn),
+        ),
+        rebound_spin: (
+            -r.rebound_angular_velocity_rad_s,
+            sliding_rebound_spin(friction, e, vn, radius),
+        ),
     }
 }

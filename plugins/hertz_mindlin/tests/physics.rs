@@ -17,20 +17,15 @@
 //!   rebound spin (5/2)μ(1+e)v_n/R of rigid-body theory to 1 %, with e measured in the run.
 //! - `configs/impact/hertz_mindlin_pair.toml` reproduces the numbers of its header.
 
-use scree_conformance::{ImpactSpec, Target};
+use scree_conformance::{ImpactSpec, Target, against_gross_sliding, against_hertz, rel};
 use scree_core::Real;
 use scree_law_hertz_mindlin::restitution::{liggghts_damping, restitution};
 use scree_scenes::ImpactReport;
 use scree_testkit::chung_ooi::{
     self, ALUMINIUM_OXIDE, GLASS, Material, TEST4_FRICTION, TEST4_RADIUS, TEST4_SPEED,
-    gross_sliding_threshold, sliding_rebound_spin, sliding_tangential_velocity_change,
+    gross_sliding_threshold,
 };
 use scree_testkit::hertz::HertzImpact;
-
-/// Relative difference |a − b|/|b|.
-fn rel(a: Real, b: Real) -> Real {
-    ((a - b) / b).abs()
-}
 
 /// A file of the workspace's `configs/`.
 fn config_file(path: &str) -> String {
@@ -149,12 +144,7 @@ fn elastic_impacts_match_hertz() {
         let h = hertz(target);
         for v in [0.1, 1.0, 10.0] {
             let r = normal(target, v, contact(GLASS, 1.0, 0.3, "")).run();
-            let devs = [
-                ("max overlap", r.max_overlap_m, h.max_overlap(v)),
-                ("max force", r.max_normal_force_n, h.max_force(v)),
-                ("duration", r.contact_duration_s, h.contact_time(v)),
-            ];
-            for (k, (what, got, theory)) in devs.into_iter().enumerate() {
+            for (k, (what, got, theory)) in against_hertz(&r, &h, v).into_iter().enumerate() {
                 let d = rel(got, theory);
                 worst[k] = worst[k].max(d);
                 assert!(
@@ -188,16 +178,17 @@ fn gross_sliding_impact_matches_rigid_body_theory() {
                 contact(ALUMINIUM_OXIDE, 0.98, TEST4_FRICTION, ""),
             )
         };
-        let r = spec.run();
-        let th = angle.to_radians();
-        let (vn, vt) = (TEST4_SPEED * th.cos(), TEST4_SPEED * th.sin());
-        let e = r.restitution_normal;
+        let s = against_gross_sliding(
+            &spec.run(),
+            TEST4_SPEED,
+            angle,
+            TEST4_FRICTION,
+            TEST4_RADIUS,
+        );
+        let ((vn, vt), e) = (s.incoming, s.restitution);
         assert!((e - 0.98).abs() < E_TOL * 0.02, "e = {e}");
         assert!(vt / vn > 1.1 * gross_sliding_threshold(TEST4_FRICTION, e));
-        let dv = vt * (1.0 - r.restitution_tangential.expect("oblique"));
-        let dv_theory = sliding_tangential_velocity_change(TEST4_FRICTION, e, vn);
-        let spin = -r.rebound_angular_velocity_rad_s;
-        let spin_theory = sliding_rebound_spin(TEST4_FRICTION, e, vn, TEST4_RADIUS);
+        let ((dv, dv_theory), (spin, spin_theory)) = (s.tangential_velocity_change, s.rebound_spin);
         worst_dv = worst_dv.max(rel(dv, dv_theory));
         worst_spin = worst_spin.max(rel(spin, spin_theory));
         assert!(
@@ -221,21 +212,19 @@ fn pair_config_matches_its_header() {
     let text = config_file("impact/hertz_mindlin_pair.toml");
     let h = hertz(Target::Sphere);
     let header = [HEADER_OVERLAP, HEADER_FORCE, HEADER_TIME];
-    let theory = [h.max_overlap(1.0), h.max_force(1.0), h.contact_time(1.0)];
     let r = impact(&text, &["contact.restitution=1.0"]);
-    let got = [r.max_overlap_m, r.max_normal_force_n, r.contact_duration_s];
-    for k in 0..3 {
+    for (k, ((what, got, theory), header)) in against_hertz(&r, &h, 1.0)
+        .into_iter()
+        .zip(header)
+        .enumerate()
+    {
         assert!(
-            rel(header[k], theory[k]) < 5e-4,
-            "header {k}: {} vs {}",
-            header[k],
-            theory[k]
+            rel(header, theory) < 5e-4,
+            "header {what}: {header} vs {theory}"
         );
         assert!(
-            rel(got[k], theory[k]) < if k == 2 { TIME_TOL } else { TOL },
-            "{k}: {} vs {}",
-            got[k],
-            theory[k]
+            rel(got, theory) < if k == 2 { TIME_TOL } else { TOL },
+            "{what}: {got} vs {theory}"
         );
     }
     let e = impact(&text, &[]).restitution_normal;
