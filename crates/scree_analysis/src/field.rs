@@ -85,6 +85,12 @@ impl FieldSample {
     }
 }
 
+/// Cells per side of a grid of cells of edge `cell` (m) covering [−radius, radius] (m):
+/// ⌈2·radius/cell⌉, at least 1 (a ratio within 1e-9 above a whole number counts as that number).
+fn cells_per_side(radius: Real, cell: Real) -> usize {
+    ((2.0 * radius / cell) - 1e-9).ceil().max(1.0) as usize
+}
+
 impl FieldGrid {
     /// Checks that the accumulators match the grid (as a restored checkpoint must): `n × n`
     /// cells in every array, positive finite radius and cell size. Returns what disagrees.
@@ -107,9 +113,7 @@ impl FieldGrid {
                 self.radius, self.cell
             ));
         }
-        if self.n != (2.0 * self.radius / self.cell).ceil() as usize
-            || lengths.iter().any(|&l| l != cells)
-        {
+        if self.n != cells_per_side(self.radius, self.cell) || lengths.iter().any(|&l| l != cells) {
             return Err(format!(
                 "{} cells per side but arrays of {lengths:?} entries",
                 self.n
@@ -130,7 +134,7 @@ impl FieldGrid {
             cell.is_finite() && cell > 0.0,
             "FieldGrid cell size must be positive (m), got {cell}"
         );
-        let n = ((2.0 * radius / cell) - 1e-9).ceil().max(1.0) as usize;
+        let n = cells_per_side(radius, cell);
         let cells = n * n;
         Self {
             radius,

@@ -38,13 +38,6 @@ pub struct StateRegistry {
     checks: Vec<(String, CheckFn)>,
 }
 
-impl StateRegistry {
-    /// Names of the registered parts, in registration order.
-    pub fn names(&self) -> impl Iterator<Item = &str> {
-        self.parts.iter().map(|p| p.name.as_str())
-    }
-}
-
 /// Why state could not be captured or restored.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StateError {
