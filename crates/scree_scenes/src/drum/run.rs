@@ -795,8 +795,6 @@ const FAILURE_STATE: &str = "failure.vtp";
 /// `summary.json`, `field.csv`, `profile.csv`, `field.png` and `profile.png` to
 /// `options.out_dir`, with checkpoints in `<out_dir>/checkpoint`.
 pub fn run_drum(config: &SceneConfig, options: &RunOptions) -> Result<DrumOutcome, RunError> {
-    drum_of(config)?;
-    check_output_dir(&options.out_dir)?;
     let run = DrumRun::new(config, options.progress)?;
     drive(run, options)
 }
@@ -808,12 +806,14 @@ pub fn resume_drum(
     checkpoint: &Checkpoint,
     options: &RunOptions,
 ) -> Result<DrumOutcome, RunError> {
-    check_output_dir(&options.out_dir)?;
     let run = DrumRun::resume(config, checkpoint, options.progress)?;
     drive(run, options)
 }
 
+/// Runs the phases of a built run (filled or restored, not yet stepped) into `options.out_dir`,
+/// once that folder is known to be writable.
 fn drive(mut run: DrumRun, options: &RunOptions) -> Result<DrumOutcome, RunError> {
+    check_output_dir(&options.out_dir)?;
     let config = run.config;
     run.write_snapshots_to(&options.out_dir.join("snapshots"));
     run.set_control(RunControl::new(
