@@ -13,8 +13,8 @@ use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
 use scree_core::capture_state;
 use scree_engine::Simulation;
-use scree_scenes::DrumScene;
-use scree_scenes::drum::run::DrumSampler;
+use scree_scene_drum::DrumScene;
+use scree_scene_drum::run::DrumSampler;
 use scree_tests::{config_file, scene, touching_pairs};
 
 /// The small drum, re-sorting every 2 rebuilds so that re-sorts happen within a few hundred
@@ -32,7 +32,7 @@ fn turning_drum(config: &SceneConfig) -> Simulation {
     let mut sim = Simulation::new(config).unwrap();
     sim.set_sample_interval(50);
     sim.world.resource_mut::<DrumSampler>().averaging = true;
-    let drum = config.scene.as_any().downcast_ref::<DrumScene>().unwrap();
+    let drum: DrumScene = config.scene_as("drum").unwrap();
     let omega = drum.omega_z();
     for w in sim
         .world
@@ -68,12 +68,7 @@ fn contacts(sim: &Simulation, config: &SceneConfig) -> (usize, usize) {
     let p = sim.particles();
     let list = sim.world.resource::<NeighborList>();
     let pairs = touching_pairs(p, list);
-    let r = config
-        .scene
-        .as_any()
-        .downcast_ref::<DrumScene>()
-        .unwrap()
-        .radius();
+    let r = config.scene_as::<DrumScene>("drum").unwrap().radius();
     let shell = p
         .position
         .iter()

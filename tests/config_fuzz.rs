@@ -8,7 +8,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 
 // Scene kinds and contact laws register through inventory: name their crates so none is dropped.
-use scree_scenes as _;
+use scree_plugins as _;
 use scree_tests as _;
 
 use proptest::prelude::*;

@@ -11,16 +11,13 @@ use std::sync::OnceLock;
 use scree_broadphase::{BroadphaseConfig, NeighborList, PeriodicBox};
 use scree_core::{ConfigError, Particles, Real, Vec3};
 use scree_engine::Simulation;
-use scree_scenes::{DrumOutcome, DrumScene, DrumSummary, RunOptions};
+use scree_engine::{RunOptions, RunOutcome, SceneRunner};
+use scree_scene_drum::{DrumScene, run::DrumSummary};
 use scree_testkit::pairs::brute_force_pairs;
 use scree_tests::{config_file, rel, scene, touching_pairs};
 
-fn drum(config: &scree_config::SceneConfig) -> &DrumScene {
-    config
-        .scene
-        .as_any()
-        .downcast_ref::<DrumScene>()
-        .expect("a drum")
+fn drum(config: &scree_config::SceneConfig) -> DrumScene {
+    config.scene_as("drum").expect("a drum")
 }
 
 #[test]
@@ -71,17 +68,18 @@ fn small_drum() -> &'static DrumSummary {
     RUN.get_or_init(|| {
         let config = scene(&config_file("drum/small.toml"), &[]);
         let out_dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("small_drum");
-        match scree_scenes::run_drum(
-            &config,
-            &RunOptions {
-                out_dir,
-                ..Default::default()
-            },
-        )
-        .expect("the small drum runs")
+        let options = RunOptions {
+            out_dir,
+            ..Default::default()
+        };
+        match drum(&config)
+            .run(&config, None, &options)
+            .expect("the small drum runs")
         {
-            DrumOutcome::Finished(summary) => *summary,
-            DrumOutcome::Stopped(phase) => panic!("stopped after {phase:?}"),
+            RunOutcome::Finished { summary, .. } => {
+                serde_json::from_value(summary).expect("a drum summary")
+            }
+            RunOutcome::Stopped { phase } => panic!("stopped after {phase}"),
         }
     })
 }

@@ -10,7 +10,7 @@ use scree_plugins as _;
 use scree_config::SceneConfig;
 use scree_core::{Particles, Real};
 use scree_engine::Simulation;
-use scree_scenes::ImpactReport;
+use scree_scene_impact::ImpactReport;
 use scree_testkit::chung_ooi::Material;
 
 pub use scree_conformance::{
@@ -34,10 +34,9 @@ pub fn scene(text: &str, overrides: &[&str]) -> SceneConfig {
         .0
 }
 
-/// Runs `scree impact` on a scene given as TOML text with overrides.
+/// Simulates the impact scene given as TOML text with overrides.
 pub fn impact(text: &str, overrides: &[&str]) -> ImpactReport {
-    scree_scenes::run_impact(&scene(text, overrides))
-        .unwrap_or_else(|e| panic!("impact failed: {e}"))
+    scree_conformance::run_impact(&scene(text, overrides))
 }
 
 /// Number of the list's candidate pairs whose spheres overlap.

@@ -8,7 +8,6 @@ use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
 use scree_core::{SimClock, StepSystems};
 use scree_engine::{RunError, Simulation, resolve_dt};
-use scree_scenes::DrumScene;
 use serde::Serialize;
 
 /// Seconds spent per set during the timed steps.
@@ -78,9 +77,9 @@ impl fmt::Display for BenchReport {
     }
 }
 
-/// Times `steps` steps of the scene: from `checkpoint`'s state when one is given, else a drum
-/// from its settled, rotating state (filled, settled and spun up first, not timed) and any other
-/// scene from its initial state.
+/// Times `steps` steps of the scene: from `checkpoint`'s state when one is given, else from the
+/// state its kind chooses ([`scree_engine::SceneRunner::bench_state`]: a drum settled and
+/// turning, filled, settled and spun up first, not timed; other kinds their initial state).
 ///
 /// A checkpoint's config may carry another `time.dt` than the one that made the state: the
 /// clock then goes on with the new step, and the stored half-step velocities v(t − dt_old/2)
@@ -99,13 +98,7 @@ pub fn run(
             sim.world.resource_mut::<SimClock>().set_dt(dt);
             sim
         }
-        None if config.scene.as_any().is::<DrumScene>() => {
-            tracing::info!(
-                "settling and spinning up the drum first (not timed); to time from a saved state, make one with `scree run FILE --out DIR --stop-after spin-up` and run `scree bench --from DIR/checkpoint`"
-            );
-            scree_scenes::drum::run::rotating_state(config)?
-        }
-        None => Simulation::new(config)?,
+        None => scree_engine::scene_runner(config)?.bench_state(config)?,
     };
     sim.step(); // first neighbour-list build and allocations, not timed
     let rebuilds_before = sim.world.resource::<NeighborList>().rebuilds;

@@ -5,10 +5,10 @@ use std::time::Instant;
 
 use scree_config::SceneConfig;
 
-use scree_core::{PI, Real, format_number};
-use scree_engine::RunError;
-use scree_engine::{Simulation, collision_time, rayleigh_time, resolve_dt};
-use scree_scenes::DrumScene;
+use scree_core::{Real, format_number};
+use scree_engine::{
+    RunError, SceneQuantity, Simulation, collision_time, rayleigh_time, resolve_dt, scene_runner,
+};
 use serde::Serialize;
 
 /// Steps of the calibration run that estimates the wall time.
@@ -19,10 +19,8 @@ pub const CALIBRATION_STEPS: u64 = 200;
 pub struct CheckReport {
     /// Number of particles.
     pub particles: usize,
-    /// Drum angular speed, rad/s (null for other scenes).
-    pub rotation_rad_s: Option<Real>,
-    /// Froude number ω²R/g (null for other scenes).
-    pub froude_number: Option<Real>,
+    /// The scene kind's own derived quantities (a drum's rotation and Froude number).
+    pub scene: Vec<SceneQuantity>,
     /// Rayleigh time of the smallest sphere, s (null for laws without elastic constants).
     pub rayleigh_time_s: Option<Real>,
     /// Hertz collision time of two mean spheres at the scene's impact speed, s.
@@ -57,16 +55,9 @@ impl fmt::Display for CheckReport {
             })
         };
         writeln!(f, "particles              {}", self.particles)?;
-        writeln!(
-            f,
-            "rotation               {}",
-            self.rotation_rad_s.map_or("-".to_string(), |w| format!(
-                "{} rad/s ({} rpm)",
-                format_number(w),
-                format_number(w * 60.0 / (2.0 * PI))
-            ))
-        )?;
-        writeln!(f, "Froude number          {}", num(self.froude_number, ""))?;
+        for q in &self.scene {
+            writeln!(f, "{:<22} {}", q.label, num(Some(q.value), q.unit))?;
+        }
         writeln!(
             f,
             "Rayleigh time          {}",
@@ -133,7 +124,7 @@ pub fn check(
 ) -> Result<CheckReport, RunError> {
     let dt = resolve_dt(config)?;
     let hertz = collision_time(config);
-    let drum = config.scene.as_any().downcast_ref::<DrumScene>();
+    let scene = scene_runner(config)?.check_quantities(config);
     let mut sim = Simulation::new(config)?;
     let particles = sim.particles().len();
     let rayleigh = rayleigh_time(config, sim.particles().min_radius());
@@ -155,8 +146,7 @@ pub fn check(
     };
     Ok(CheckReport {
         particles,
-        rotation_rad_s: drum.map(|d| d.omega()),
-        froude_number: drum.map(|d| d.froude_number()),
+        scene,
         rayleigh_time_s: rayleigh,
         hertz_time_s: hertz,
         impact_speed_m_s: config.scene.impact_speed(config),

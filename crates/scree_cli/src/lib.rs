@@ -32,7 +32,7 @@ use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
 use scree_core::ConfigError;
 use scree_engine::RunError;
-use scree_scenes::{DrumOutcome, DrumPhase, RunOptions};
+use scree_engine::{RunOptions, RunOutcome};
 
 /// scree: discrete element simulation of granular flow.
 #[derive(Parser)]
@@ -129,8 +129,9 @@ impl SceneOrCheckpoint {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a scene (the rotating drum) through all its phases and write its results, with
-    /// checkpoints in the output folder; `--resume DIR` continues a run from its checkpoint.
+    /// Run a scene of any kind through all its phases and write its results (`summary.json` and
+    /// what the kind adds), with checkpoints in the output folder; `--resume DIR` continues a run
+    /// from its checkpoint.
     Run {
         #[command(flatten)]
         scene: SceneOrCheckpoint,
@@ -140,9 +141,12 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
-        /// Stop after this phase with a checkpoint (settle, spin-up, approach).
-        #[arg(long, value_name = "PHASE", value_parser = parse_phase)]
-        stop_after: Option<DrumPhase>,
+        /// Print the summary as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+        /// Stop after this phase with a checkpoint (a drum's: settle, spin-up, approach).
+        #[arg(long, value_name = "PHASE")]
+        stop_after: Option<String>,
     },
     /// Validate a scene without running it and print its derived quantities.
     Check {
@@ -154,14 +158,6 @@ enum Command {
         /// Skip the short calibration run that estimates the wall time.
         #[arg(long)]
         no_calibration: bool,
-    },
-    /// Simulate one binary impact (`[scene] type = "impact"`) and print what it measured.
-    Impact {
-        #[command(flatten)]
-        scene: SceneArgs,
-        /// Print JSON.
-        #[arg(long)]
-        json: bool,
     },
     /// Time N steps of a scene, or of a checkpoint's state (`--from`), and report
     /// particle-steps per second and the time per set.
@@ -224,16 +220,6 @@ fn set_aside_damaged_checkpoint(source: &Path, out_dir: &Path) -> Result<(), Run
     Ok(())
 }
 
-/// The phase names of `--stop-after`.
-fn parse_phase(name: &str) -> Result<DrumPhase, String> {
-    [DrumPhase::Settle, DrumPhase::SpinUp, DrumPhase::Approach]
-        .into_iter()
-        .find(|p| p.name() == name)
-        .ok_or_else(|| {
-            format!("`{name}` is not a phase to stop after: settle, spin-up or approach")
-        })
-}
-
 /// A flag that SIGINT and SIGTERM set to their signal number, so that a run stops at the end of
 /// its step with a checkpoint instead of dying mid-step.
 fn stop_on_signals() -> Result<Arc<AtomicUsize>, RunError> {
@@ -251,9 +237,28 @@ fn run(cli: Cli) -> Result<(), RunError> {
             scene,
             out,
             quiet,
+            json,
             stop_after,
         } => {
             let (config, checkpoint) = scene.load(&["output."], "a resumed run")?;
+            let runner = scree_engine::scene_runner(&config)?;
+            if let Some(phase) = &stop_after {
+                let phases = runner.stop_phases();
+                if !phases.contains(&phase.as_str()) {
+                    return Err(RunError::Output(if phases.is_empty() {
+                        format!(
+                            "`{}` scenes have no phases to stop after",
+                            config.scene_type()
+                        )
+                    } else {
+                        format!(
+                            "`{phase}` is not a phase to stop after; `{}` scenes have: {}",
+                            config.scene_type(),
+                            phases.join(", ")
+                        )
+                    }));
+                }
+            }
             let out_dir = match (out, &checkpoint, &scene.file) {
                 (Some(dir), _, _) => dir,
                 (None, Some((_, file)), _) => {
@@ -264,44 +269,31 @@ fn run(cli: Cli) -> Result<(), RunError> {
             };
             let options = RunOptions {
                 out_dir: out_dir.clone(),
-                progress: !quiet,
+                progress: !quiet && !json,
                 stop: stop_on_signals()?,
                 stop_after,
             };
-            let outcome = match &checkpoint {
-                Some((c, file)) => {
-                    set_aside_damaged_checkpoint(file, &out_dir)?;
-                    tracing::info!("resuming {} into {}", file.display(), out_dir.display());
-                    scree_scenes::resume_drum(&config, c, &options)?
+            if let Some((_, file)) = &checkpoint {
+                set_aside_damaged_checkpoint(file, &out_dir)?;
+                tracing::info!("resuming {} into {}", file.display(), out_dir.display());
+            } else {
+                tracing::info!(
+                    "running the {} scene into {}",
+                    config.scene_type(),
+                    out_dir.display()
+                );
+            }
+            match runner.run(&config, checkpoint.as_ref().map(|c| &c.0), &options)? {
+                RunOutcome::Finished { summary, .. } if json => {
+                    print_report(&summary, true, |_| String::new())
                 }
-                None => {
-                    tracing::info!(
-                        "running a {} scene into {}",
-                        config.scene_type(),
-                        out_dir.display()
-                    );
-                    scree_scenes::run_drum(&config, &options)?
-                }
-            };
-            match outcome {
-                DrumOutcome::Finished(summary) if !quiet => {
-                    println!(
-                        "angle of repose {:.2} deg, flowing layer {:.2} d, surface velocity {:.3} wR, steady: {}; {} particles, {} steps in {:.1} s ({:.3e} particle-steps/s)",
-                        summary.dynamic_angle_of_repose_deg,
-                        summary.flowing_layer_thickness_over_d,
-                        summary.surface_velocity_over_wall_speed,
-                        summary.steady_state.steady,
-                        summary.particles,
-                        summary.steps,
-                        summary.wall_time_s,
-                        summary.particle_steps_per_s
-                    );
+                RunOutcome::Finished { headline, .. } if !quiet => {
+                    print!("{headline}");
                     println!("results in {}", out_dir.display());
                 }
-                DrumOutcome::Finished(_) => {}
-                DrumOutcome::Stopped(phase) => println!(
-                    "stopped after the {} phase; the state is in {}: resume with `scree run --resume {}`, or time it with `scree bench --from {}`",
-                    phase.name(),
+                RunOutcome::Finished { .. } => {}
+                RunOutcome::Stopped { phase } => println!(
+                    "stopped after the {phase} phase; the state is in {}: resume with `scree run --resume {}`, or time it with `scree bench --from {}`",
                     out_dir.join(scree_engine::CHECKPOINT_FILE).display(),
                     out_dir.display(),
                     out_dir.join(scree_engine::CHECKPOINT_FILE).display()
@@ -316,10 +308,6 @@ fn run(cli: Cli) -> Result<(), RunError> {
             let (config, warnings) = scree_config::load(&scene.file, &scene.set)?;
             let report = check::check(&config, warnings, !no_calibration)?;
             print_report(&report, json, |r| r.to_string());
-        }
-        Command::Impact { scene, json } => {
-            let report = scree_scenes::run_impact(&scene.load()?)?;
-            print_report(&report, json, |r| format!("{r:#?}\n"));
         }
         Command::Bench { scene, steps, json } => {
             let (config, checkpoint) = scene.load(&["time.dt"], "a benchmark from a state")?;

@@ -49,9 +49,9 @@ fn a_plugin_authors_scree_lists_and_runs_their_law() {
     let pair = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../configs/impact/base_pair.toml");
     let impact = Command::new(own_scree())
+        .args(["run", "--json", "--out"])
+        .arg(std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("own_law_impact"))
         .args([
-            "impact",
-            "--json",
             "--set",
             "contact={ model = \"example_spring\", stiffness = 1.0e4 }",
         ])

@@ -314,3 +314,83 @@ fn an_output_folder_that_cannot_be_written_stops_the_run_before_it_starts() {
         assert!(start.elapsed().as_secs() < 5);
     }
 }
+
+/// `scree run` of a settling box of 1000 spheres for `duration` seconds into `dir`.
+fn box_args(dir: &Path, extra: &[&str]) -> Command {
+    let mut c = scree();
+    c.arg("run")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/box/settling_10k.toml"))
+        .args(["--quiet", "--out"])
+        .arg(dir)
+        .args([
+            "--set",
+            "scene.particles=1000",
+            "--set",
+            "scene.duration=0.02",
+        ]);
+    c.args(extra);
+    c
+}
+
+#[test]
+fn a_box_and_an_impact_run_through_scree_run_and_a_stopped_box_resumes_to_the_same_summary() {
+    let dir = fresh_dir("impact_run");
+    let mut c = scree();
+    c.arg("run")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/impact/base_wall.toml"))
+        .args(["--json", "--out"])
+        .arg(&dir);
+    let impact = output(c);
+    assert!(impact.status.success(), "{}", stderr(&impact));
+    let printed: serde_json::Value = serde_json::from_slice(&impact.stdout).unwrap();
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(printed, written);
+    // The base material's wall impact is nearly elastic (its restitution is checked against the
+    // viscoelastic law's theory in the workspace tests).
+    let e = written["restitution_normal"].as_f64().unwrap();
+    assert!((0.9..1.0).contains(&e), "{e}");
+
+    let straight_dir = fresh_dir("box_straight");
+    let straight = output(box_args(&straight_dir, &[]));
+    assert!(straight.status.success(), "{}", stderr(&straight));
+
+    let dir = fresh_dir("box_interrupted");
+    let mut child = box_args(&dir, &["--set", "output.checkpoint_wall_interval=0.2"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("scree starts");
+    let mut log = String::new();
+    let mut killed = false;
+    for line in BufReader::new(child.stderr.take().unwrap()).lines() {
+        let line = line.unwrap();
+        log.push_str(&line);
+        log.push('\n');
+        if !killed && line.contains("checkpoint ") && line.contains("(step ") {
+            let pid = child.id().to_string();
+            assert!(
+                Command::new("kill")
+                    .args(["-TERM", &pid])
+                    .status()
+                    .unwrap()
+                    .success()
+            );
+            killed = true;
+        }
+    }
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(128 + 15), "{log}");
+    assert!(!dir.join("summary.json").exists());
+    let mut resume = scree();
+    resume.arg("run").arg("--resume").arg(&dir).arg("--quiet");
+    let resumed = output(resume);
+    assert!(resumed.status.success(), "{}", stderr(&resumed));
+    let (a, b) = (metrics(&straight_dir), metrics(&dir));
+    assert_eq!(a, b, "the resumed box differs from the straight run");
+    // The spheres fell: they gained kinetic energy from rest and none left the box.
+    let ke = a["kinetic_energy_j"].as_f64().unwrap();
+    assert!(
+        ke > 0.0 && a["bed_top_m"].as_f64().unwrap() <= 0.120,
+        "{a:?}"
+    );
+}

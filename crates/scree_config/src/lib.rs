@@ -255,6 +255,36 @@ impl SceneConfig {
     pub fn contact_model(&self) -> &'static str {
         self.contact.typetag_name()
     }
+
+    /// The `[scene]` table, `type` key included, as the scene serialises (after the checks of
+    /// loading): what another registry of scene kinds (the runners of `scree_engine`) reads.
+    pub fn scene_table(&self) -> ConfigResult<toml::Table> {
+        toml::Table::try_from(&self.scene).map_err(|e| ConfigError::Invalid {
+            key: "scene".into(),
+            message: format!("the [scene] table cannot be re-read: {e}"),
+        })
+    }
+
+    /// The `[scene]` table read as the scene kind `T` of type name `kind`: for code that builds
+    /// a scene of one kind and needs its own type (tests, the conformance suite's impacts).
+    /// Fails naming `scene.type` when the config's scene is of another kind.
+    pub fn scene_as<T: serde::de::DeserializeOwned>(&self, kind: &str) -> ConfigResult<T> {
+        let mut table = self.scene_table()?;
+        let found = table.remove("type");
+        let wrong_kind = |detail: String| ConfigError::Invalid {
+            key: "scene.type".into(),
+            message: format!(
+                "expected a `{kind}` scene, got `{}`{detail}",
+                self.scene_type()
+            ),
+        };
+        if found.as_ref().and_then(toml::Value::as_str) != Some(kind) {
+            return Err(wrong_kind(String::new()));
+        }
+        table
+            .try_into()
+            .map_err(|e: toml::de::Error| wrong_kind(format!(": {}", e.message())))
+    }
 }
 
 /// Reads and checks a scene file, with `--set` overrides.

@@ -1,4 +1,3 @@
-use std::any::Any;
 use std::fmt;
 
 use bevy_ecs::world::World;
@@ -13,7 +12,7 @@ use crate::SceneConfig;
 /// Implement it on a `#[serde(deny_unknown_fields)]` struct with
 /// `#[typetag::serde(name = "your_scene")]` and register a [`SceneRegistration`] of the same name.
 #[typetag::serde(tag = "type")]
-pub trait Scene: fmt::Debug + Send + Sync + Any {
+pub trait Scene: fmt::Debug + Send + Sync {
     /// Checks the scene's keys against the rest of the config; returns warnings.
     fn validate(&self, config: &SceneConfig) -> ConfigResult<Vec<String>>;
 
@@ -43,9 +42,6 @@ pub trait Scene: fmt::Debug + Send + Sync + Any {
         _world: &mut World,
     ) {
     }
-
-    /// The scene as `Any`, for commands that run one kind only (e.g. `scree impact`).
-    fn as_any(&self) -> &dyn Any;
 }
 
 /// Initial state of a scene.

@@ -31,14 +31,11 @@
 //! It also gives the helpers its checks are made of (impact scenes, particle state by id, the
 //! loads of one particle), for tests of a law's physics.
 
-// The impact scene kind registers through inventory: name its crate so it is linked.
-use scree_scenes as _;
-
 use scree_config::{SceneConfig, SceneSetup};
 use scree_contact::{ContactLaw, ContactPoint, KernelOutputs, LawRegistration, registered_laws};
 use scree_core::{ParticleInit, Particles, Real, Vec3};
 use scree_engine::Simulation;
-use scree_scenes::ImpactReport;
+use scree_scene_impact::{ImpactReport, ImpactScene};
 use scree_testkit::chung_ooi::{
     Material, sliding_rebound_spin, sliding_tangential_velocity_change,
 };
@@ -606,9 +603,9 @@ impl ImpactSpec {
             .0
     }
 
-    /// `scree impact` of this scene.
+    /// What the impact of this scene measures.
     pub fn run(&self) -> ImpactReport {
-        scree_scenes::run_impact(&self.config()).unwrap_or_else(|e| panic!("impact failed: {e}"))
+        run_impact(&self.config())
     }
 }
 
@@ -722,4 +719,12 @@ pub fn against_gross_sliding(
             sliding_rebound_spin(friction, e, vn, radius),
         ),
     }
+}
+
+/// Simulates the impact scene of `config`; panics with the error (a test helper).
+pub fn run_impact(config: &SceneConfig) -> ImpactReport {
+    config
+        .scene_as::<ImpactScene>("impact")
+        .and_then(|scene| scene.simulate(config))
+        .unwrap_or_else(|e| panic!("impact failed: {e}"))
 }

@@ -8,8 +8,13 @@
 //! schedule once. The [`ScheduleManifest`] lists what was built (`scree schedule`).
 
 pub mod checkpoint;
+pub mod runner;
 
 pub use checkpoint::{CHECKPOINT_FILE, RunControl, checkpoint_config, read_checkpoint};
+pub use runner::{
+    FAILURE_FILES, RunOptions, RunOutcome, SceneQuantity, SceneRunner, check_output_dir,
+    scene_runner, write_failure, write_json,
+};
 
 use bevy_ecs::prelude::*;
 use scree_broadphase::BroadphaseConfig;

@@ -20,7 +20,7 @@
 use scree_conformance::{ImpactSpec, Target, against_gross_sliding, against_hertz, rel};
 use scree_core::Real;
 use scree_law_hertz_mindlin::restitution::{liggghts_damping, restitution};
-use scree_scenes::ImpactReport;
+use scree_scene_impact::ImpactReport;
 use scree_testkit::chung_ooi::{
     self, ALUMINIUM_OXIDE, GLASS, Material, TEST4_FRICTION, TEST4_RADIUS, TEST4_SPEED,
     gross_sliding_threshold,
@@ -40,7 +40,7 @@ fn impact(text: &str, overrides: &[&str]) -> ImpactReport {
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let (config, _) = scree_config::SceneConfig::from_toml(text, &overrides)
         .unwrap_or_else(|e| panic!("config error: {e}"));
-    scree_scenes::run_impact(&config).unwrap_or_else(|e| panic!("impact failed: {e}"))
+    scree_conformance::run_impact(&config)
 }
 
 /// Sphere radius of the normal impacts, m.

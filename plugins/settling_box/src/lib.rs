@@ -2,15 +2,17 @@
 //!
 //! `particles` spheres start on a jittered cubic lattice (spacing 1.1 × the largest diameter d,
 //! seeded jitter of 0.04 d; diameters drawn from `[particles]`) filling the box from the floor up, at rest, and fall under gravity onto the floor.
-//! Every axis has two walls, except the axes named in `periodic`.
+//! Every axis has two walls, except the axes named in `periodic`. `scree run` lets them settle for
+//! `duration` seconds and writes what the bed came to ([`run`](mod@run)).
 
-use std::any::Any;
+pub mod run;
 
+use bevy_ecs::world::World;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 use scree_broadphase::PeriodicBox;
 use scree_config::{ParticleCount, Scene, SceneConfig, SceneRegistration, SceneSetup};
-use scree_core::{ConfigError, ConfigResult, ParticleInit, Particles, Real, Vec3};
+use scree_core::{ConfigError, ConfigResult, ParticleInit, Particles, Real, StepSchedule, Vec3};
 use scree_walls::{Wall, WallMotion, WallShape};
 use serde::{Deserialize, Serialize};
 
@@ -32,6 +34,9 @@ pub struct SettlingBox {
     /// Gravitational acceleration, m/s².
     #[serde(default = "default_gravity")]
     pub gravity: [Real; 3],
+    /// Simulated time that `scree run` covers, s (benchmarks and schedules need none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration: Option<Real>,
 }
 
 fn default_gravity() -> [Real; 3] {
@@ -71,6 +76,9 @@ impl Scene for SettlingBox {
             ConfigError::check_positive(&format!("scene.size[{k}]"), *l, "m")?;
         }
         self.periodic_axes()?;
+        if let Some(t) = self.duration {
+            ConfigError::check_positive("scene.duration", t, "s")?;
+        }
         let sites = self.sites(1.1 * config.particles.max_diameter());
         let capacity = sites
             .iter()
@@ -162,10 +170,16 @@ impl Scene for SettlingBox {
     }
 
     fn planned_duration(&self, _config: &SceneConfig) -> Option<Real> {
-        None
+        self.duration
     }
 
-    fn as_any(&self) -> &dyn Any {
-        self
+    fn install_samplers(
+        &self,
+        _config: &SceneConfig,
+        _schedule: &mut StepSchedule,
+        world: &mut World,
+    ) {
+        world.insert_resource(run::BoxProgress::default());
+        scree_core::register_state::<run::BoxProgress>(world, "box.progress");
     }
 }

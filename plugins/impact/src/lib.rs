@@ -7,11 +7,12 @@
 //! first sphere's initial spin, and the second sphere spins the opposite way, so that at normal
 //! incidence the two contact points move together (Chung & Ooi 2011, test 7).
 
-use std::any::Any;
-
+use scree_checkpoint::Checkpoint;
 use scree_config::{ParticleCount, Scene, SceneConfig, SceneRegistration, SceneSetup};
-use scree_core::{ConfigError, ConfigResult, ParticleInit, Particles, Real, Vec3};
-use scree_engine::Simulation;
+use scree_core::{ConfigError, ConfigResult, ParticleInit, Particles, Real, Vec3, format_number};
+use scree_engine::{
+    RunError, RunOptions, RunOutcome, SceneRunner, Simulation, check_output_dir, write_json,
+};
 use scree_walls::{Wall, WallMotion, WallShape};
 use serde::{Deserialize, Serialize};
 
@@ -149,13 +150,9 @@ impl Scene for ImpactScene {
     fn planned_duration(&self, _config: &SceneConfig) -> Option<Real> {
         None
     }
-
-    fn as_any(&self) -> &dyn Any {
-        self
-    }
 }
 
-/// What `scree impact` prints. Velocities are of the first sphere, relative to the target.
+/// What an impact measured (its `summary.json`). Velocities are of the first sphere, relative to the target.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ImpactReport {
     /// Largest normal overlap during the contact, m.
@@ -217,64 +214,121 @@ fn kinematics(p: &Particles, target: ImpactTarget) -> Kinematics {
     }
 }
 
-/// Simulates the impact of an `impact` scene until the bodies separate.
-pub fn run_impact(config: &SceneConfig) -> ConfigResult<ImpactReport> {
-    let scene = config
-        .scene
-        .as_any()
-        .downcast_ref::<ImpactScene>()
-        .ok_or_else(|| ConfigError::Invalid {
-            key: "scene.type".into(),
-            message: format!(
-                "`scree impact` needs `type = \"impact\"`, got `{}`",
-                config.scene_type()
-            ),
-        })?;
-    let mut sim = Simulation::new(config)?;
-    let dt = sim.clock().dt;
-    let before = kinematics(sim.particles(), scene.target);
-    let budget = (20.0 * DEFAULT_STEPS_PER_COLLISION)
-        .max(20.0 * scree_engine::collision_time(config) / dt) as u64
-        + 100;
-    let (mut max_overlap, mut max_force, mut touching_steps) = (0.0 as Real, 0.0 as Real, 0u64);
-    let mut touched = false;
-    loop {
-        let k = kinematics(sim.particles(), scene.target);
-        let slot_a = sim.particles().slot_of_id()[0] as usize;
-        if k.overlap > 0.0 {
-            touched = true;
-            touching_steps += 1;
-            max_overlap = max_overlap.max(k.overlap);
-        } else if touched {
-            break;
+impl ImpactScene {
+    /// Simulates the impact of `config` (whose scene this is) until the bodies separate.
+    pub fn simulate(&self, config: &SceneConfig) -> ConfigResult<ImpactReport> {
+        let scene = self;
+        let mut sim = Simulation::new(config)?;
+        let dt = sim.clock().dt;
+        let before = kinematics(sim.particles(), scene.target);
+        let budget = (20.0 * DEFAULT_STEPS_PER_COLLISION)
+            .max(20.0 * scree_engine::collision_time(config) / dt) as u64
+            + 100;
+        let (mut max_overlap, mut max_force, mut touching_steps) = (0.0 as Real, 0.0 as Real, 0u64);
+        let mut touched = false;
+        loop {
+            let k = kinematics(sim.particles(), scene.target);
+            let slot_a = sim.particles().slot_of_id()[0] as usize;
+            if k.overlap > 0.0 {
+                touched = true;
+                touching_steps += 1;
+                max_overlap = max_overlap.max(k.overlap);
+            } else if touched {
+                break;
+            }
+            if sim.clock().step > budget {
+                return Err(ConfigError::Invalid {
+                    key: "scene".into(),
+                    message: format!(
+                        "the bodies did not {} within {budget} steps",
+                        if touched { "separate" } else { "meet" }
+                    ),
+                });
+            }
+            sim.step();
+            max_force = max_force.max(sim.loads().force[slot_a].truncate().dot(k.normal));
         }
-        if sim.clock().step > budget {
-            return Err(ConfigError::Invalid {
-                key: "scene".into(),
-                message: format!(
-                    "the bodies did not {} within {budget} steps",
-                    if touched { "separate" } else { "meet" }
-                ),
-            });
-        }
-        sim.step();
-        max_force = max_force.max(sim.loads().force[slot_a].truncate().dot(k.normal));
+        let after = kinematics(sim.particles(), scene.target);
+        let tangential_before = before.velocity.x;
+        let contact_point_after = after.velocity - after.spin_sum.cross(Vec3::Y);
+        Ok(ImpactReport {
+            max_overlap_m: max_overlap,
+            contact_duration_s: touching_steps as Real * dt,
+            max_normal_force_n: max_force,
+            restitution_normal: -after.velocity.y / before.velocity.y,
+            restitution_tangential: (tangential_before != 0.0)
+                .then(|| after.velocity.x / tangential_before),
+            rebound_angular_velocity_rad_s: after.spin.z,
+            rebound_angle_deg: contact_point_after
+                .x
+                .atan2(contact_point_after.y)
+                .to_degrees(),
+            steps: sim.clock().step,
+        })
     }
-    let after = kinematics(sim.particles(), scene.target);
-    let tangential_before = before.velocity.x;
-    let contact_point_after = after.velocity - after.spin_sum.cross(Vec3::Y);
-    Ok(ImpactReport {
-        max_overlap_m: max_overlap,
-        contact_duration_s: touching_steps as Real * dt,
-        max_normal_force_n: max_force,
-        restitution_normal: -after.velocity.y / before.velocity.y,
-        restitution_tangential: (tangential_before != 0.0)
-            .then(|| after.velocity.x / tangential_before),
-        rebound_angular_velocity_rad_s: after.spin.z,
-        rebound_angle_deg: contact_point_after
-            .x
-            .atan2(contact_point_after.y)
-            .to_degrees(),
-        steps: sim.clock().step,
-    })
+}
+
+impl std::fmt::Display for ImpactReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let tangential = self
+            .restitution_tangential
+            .map_or("-".into(), format_number);
+        writeln!(
+            f,
+            "max overlap            {} m",
+            format_number(self.max_overlap_m)
+        )?;
+        writeln!(
+            f,
+            "contact duration       {} s",
+            format_number(self.contact_duration_s)
+        )?;
+        writeln!(
+            f,
+            "max normal force       {} N",
+            format_number(self.max_normal_force_n)
+        )?;
+        writeln!(
+            f,
+            "restitution, normal    {}",
+            format_number(self.restitution_normal)
+        )?;
+        writeln!(f, "restitution, tangent   {tangential}")?;
+        writeln!(
+            f,
+            "rebound spin           {} rad/s",
+            format_number(self.rebound_angular_velocity_rad_s)
+        )?;
+        writeln!(
+            f,
+            "rebound angle          {} deg",
+            format_number(self.rebound_angle_deg)
+        )?;
+        writeln!(f, "steps                  {}", self.steps)
+    }
+}
+
+#[typetag::serde(name = "impact")]
+impl SceneRunner for ImpactScene {
+    /// Simulates the impact and writes its report as `summary.json`. An impact lasts a few
+    /// thousand steps: it has no phases and writes no checkpoint.
+    fn run(
+        &self,
+        config: &SceneConfig,
+        checkpoint: Option<&Checkpoint>,
+        options: &RunOptions,
+    ) -> Result<RunOutcome, RunError> {
+        if checkpoint.is_some() {
+            return Err(RunError::Output(
+                "an impact writes no checkpoint to resume from; run its scene file".into(),
+            ));
+        }
+        check_output_dir(&options.out_dir)?;
+        let report = self.simulate(config)?;
+        write_json(&options.out_dir.join("summary.json"), &report)?;
+        Ok(RunOutcome::Finished {
+            summary: serde_json::to_value(report).map_err(|e| RunError::Output(e.to_string()))?,
+            headline: report.to_string(),
+        })
+    }
 }

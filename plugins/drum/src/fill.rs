@@ -13,7 +13,7 @@ use rand_pcg::Pcg64;
 use scree_config::SceneConfig;
 use scree_core::{ConfigError, ConfigResult, ParticleInit, Particles, Real, Vec3};
 
-use super::{AxialEnds, DrumScene};
+use crate::{AxialEnds, DrumScene};
 
 /// Lattice spacing in units of the largest diameter.
 pub const SPACING: Real = 1.06;

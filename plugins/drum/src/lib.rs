@@ -14,8 +14,6 @@
 pub mod fill;
 pub mod run;
 
-use std::any::Any;
-
 use bevy_ecs::world::World;
 use scree_broadphase::PeriodicBox;
 use scree_config::{ParticleCount, Scene, SceneConfig, SceneRegistration, SceneSetup};
@@ -364,9 +362,5 @@ impl Scene for DrumScene {
         });
         scree_core::register_state::<run::DrumProgress>(world, "drum.progress");
         schedule.add(StepSystems::Sample, run::sample_drum);
-    }
-
-    fn as_any(&self) -> &dyn Any {
-        self
     }
 }

@@ -23,23 +23,13 @@ use scree_analysis::{DrumAnalysis, FieldGrid, analyse_full, fit_surface};
 use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
 use scree_core::{Particles, Real, SimClock, Vec3, format_number};
-use scree_engine::{CHECKPOINT_FILE, RunControl, RunError, Simulation, rayleigh_time};
+use scree_engine::{
+    CHECKPOINT_FILE, FAILURE_FILES, RunControl, RunError, RunOptions, RunOutcome, SceneQuantity,
+    SceneRunner, Simulation, check_output_dir, rayleigh_time, write_json,
+};
 use serde::{Deserialize, Serialize};
 
-use super::{AxialEnds, DrumScene};
-
-/// Options of a drum run that are not physics.
-#[derive(Debug, Clone, Default)]
-pub struct RunOptions {
-    /// Directory of the output files and the checkpoint (created if missing).
-    pub out_dir: PathBuf,
-    /// Show a progress bar on stderr.
-    pub progress: bool,
-    /// Set to a signal's number (by a signal handler) to stop the run with a checkpoint.
-    pub stop: std::sync::Arc<std::sync::atomic::AtomicUsize>,
-    /// Stop after this phase, with a checkpoint (e.g. a settled, turning drum to benchmark from).
-    pub stop_after: Option<DrumPhase>,
-}
+use crate::{AxialEnds, DrumScene};
 
 /// One record of the flow-state series.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -138,7 +128,7 @@ pub fn sample_drum(
 }
 
 /// The stationarity check of the sampling window against the revolution before it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SteadyState {
     /// True when every criterion holds.
     pub steady: bool,
@@ -221,8 +211,8 @@ impl SteadyState {
     }
 }
 
-/// `summary.json`.
-#[derive(Debug, Clone, Serialize)]
+/// `summary.json` of a drum run (it reads back: `serde_json::from_str::<DrumSummary>`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct DrumSummary {
     /// Dynamic angle of repose of the time-averaged free surface, degrees.
     pub dynamic_angle_of_repose_deg: Real,
@@ -259,7 +249,7 @@ pub struct DrumSummary {
     /// particles × steps / wall time, 1/s.
     pub particle_steps_per_s: Real,
     /// Backend that ran the steps.
-    pub backend: &'static str,
+    pub backend: String,
     /// Worker threads.
     pub threads: usize,
     /// Stationarity of the sampling window.
@@ -279,7 +269,7 @@ pub struct DrumSummary {
     /// Snapshots averaged into the field.
     pub snapshots: usize,
     /// Version of scree that ran.
-    pub scree_version: &'static str,
+    pub scree_version: String,
     /// The resolved config.
     pub config: serde_json::Value,
 }
@@ -348,15 +338,6 @@ pub struct DrumProgress {
     pub wall_time: Real,
 }
 
-/// How a drum run ended.
-#[derive(Debug, Clone)]
-pub enum DrumOutcome {
-    /// Every phase ran; the results are written.
-    Finished(Box<DrumSummary>),
-    /// The run stopped, as asked, at the end of a phase; its checkpoint holds the state.
-    Stopped(DrumPhase),
-}
-
 /// A drum simulation with its phases' bookkeeping.
 pub struct DrumRun<'a> {
     /// The simulation.
@@ -370,30 +351,19 @@ pub struct DrumRun<'a> {
 }
 
 impl<'a> DrumRun<'a> {
-    /// Fills the drum and builds the simulation (the scene installs its sample system).
-    pub fn new(config: &'a SceneConfig, progress: bool) -> Result<Self, RunError> {
-        Self::with_simulation(config, Simulation::new(config)?, progress)
-    }
-
-    /// The run of `checkpoint`, whose config `config` is (see [`scree_engine::checkpoint_config`]).
-    pub fn resume(
+    /// The run of `drum`, the scene of `config`: filled now (the scene installs its sample
+    /// system), or restored from `checkpoint`, a state of an earlier run of the same config (see
+    /// [`scree_engine::checkpoint_config`]).
+    pub fn new(
+        drum: &'a DrumScene,
         config: &'a SceneConfig,
-        checkpoint: &Checkpoint,
+        checkpoint: Option<&Checkpoint>,
         progress: bool,
     ) -> Result<Self, RunError> {
-        Self::with_simulation(
-            config,
-            Simulation::from_checkpoint(config, checkpoint)?,
-            progress,
-        )
-    }
-
-    fn with_simulation(
-        config: &'a SceneConfig,
-        sim: Simulation,
-        progress: bool,
-    ) -> Result<Self, RunError> {
-        let drum = drum_of(config)?;
+        let sim = match checkpoint {
+            Some(c) => Simulation::from_checkpoint(config, c)?,
+            None => Simulation::new(config)?,
+        };
         let bar = if progress {
             ProgressBar::new(0)
         } else {
@@ -718,7 +688,7 @@ impl<'a> DrumRun<'a> {
             simulated_time_s: clock.time,
             wall_time_s: progress.wall_time,
             particle_steps_per_s: particles as Real * clock.step as Real / progress.wall_time,
-            backend: "cpu",
+            backend: "cpu".into(),
             threads: rayon::current_num_threads(),
             steady_state,
             settled_solid_fraction: settled.solid_fraction,
@@ -728,7 +698,7 @@ impl<'a> DrumRun<'a> {
             flux_balance_rel: m.flux_balance_rel,
             passive_solid_body_error: m.passive_solid_body_error,
             snapshots: m.snapshots,
-            scree_version: env!("CARGO_PKG_VERSION"),
+            scree_version: env!("CARGO_PKG_VERSION").into(),
             config: serde_json::to_value(self.config).unwrap_or(serde_json::Value::Null),
         };
         Ok((summary, analysis))
@@ -737,82 +707,101 @@ impl<'a> DrumRun<'a> {
 
 /// A drum settled and turning at full speed: filled, settled and spun up now (for benchmarks
 /// of a scene without a saved state; `scree bench --from` times from a checkpoint instead).
-pub fn rotating_state(config: &SceneConfig) -> Result<Simulation, RunError> {
-    let mut run = DrumRun::new(config, false)?;
+pub fn rotating_state(drum: &DrumScene, config: &SceneConfig) -> Result<Simulation, RunError> {
+    let mut run = DrumRun::new(drum, config, None, false)?;
     run.run_phases(DrumPhase::SpinUp)?;
     Ok(run.sim)
-}
-
-fn drum_of(config: &SceneConfig) -> Result<&DrumScene, RunError> {
-    config
-        .scene
-        .as_any()
-        .downcast_ref::<DrumScene>()
-        .ok_or_else(|| {
-            RunError::Config(scree_core::ConfigError::Invalid {
-                key: "scene.type".into(),
-                message: format!(
-                    "this command runs drums (`type = \"drum\"`), got `{}`",
-                    config.scene_type()
-                ),
-            })
-        })
 }
 
 fn io_error(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
     move |e| RunError::Output(format!("cannot write {}: {e}", path.display()))
 }
 
-/// Fails unless files can be created in `dir` (created if missing): checked before a run starts,
-/// so that no simulation time is lost to an output folder that cannot be written.
-pub fn check_output_dir(dir: &Path) -> Result<(), RunError> {
-    let refuse = |e: std::io::Error| {
-        RunError::Output(format!(
-            "the output folder {} cannot be written: {e}",
-            dir.display()
-        ))
-    };
-    std::fs::create_dir_all(dir).map_err(refuse)?;
-    let probe = dir.join(".scree-write-check");
-    scree_core::write_atomic(&probe, b"").map_err(refuse)?;
-    std::fs::remove_file(&probe).map_err(refuse)?;
-    // The diagnosis of an earlier failed run in the same folder no longer applies.
-    for stale in [FAILURE_REPORT, FAILURE_STATE] {
-        match std::fs::remove_file(dir.join(stale)) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(refuse(e)),
-            _ => {}
-        }
+/// The phases `--stop-after` may name.
+const STOP_PHASES: [DrumPhase; 3] = [DrumPhase::Settle, DrumPhase::SpinUp, DrumPhase::Approach];
+
+#[typetag::serde(name = "drum")]
+impl SceneRunner for DrumScene {
+    /// Runs the drum through all its phases (or up to `options.stop_after`) and writes
+    /// `summary.json`, `field.csv`, `profile.csv`, `field.png` and `profile.png` to
+    /// `options.out_dir`, with checkpoints in `<out_dir>/checkpoint`. From a checkpoint, the run
+    /// goes on as it would have without the stop: the same state after every step, the same
+    /// outputs.
+    fn run(
+        &self,
+        config: &SceneConfig,
+        checkpoint: Option<&Checkpoint>,
+        options: &RunOptions,
+    ) -> Result<RunOutcome, RunError> {
+        let last = match &options.stop_after {
+            None => DrumPhase::Sampling,
+            Some(name) => STOP_PHASES
+                .into_iter()
+                .find(|p| p.name() == name)
+                .ok_or_else(|| {
+                    RunError::Output(format!(
+                        "`{name}` is not a phase to stop after: settle, spin-up or approach"
+                    ))
+                })?,
+        };
+        let run = DrumRun::new(self, config, checkpoint, options.progress)?;
+        drive(run, options, last)
     }
-    Ok(())
+
+    fn stop_phases(&self) -> &'static [&'static str] {
+        &["settle", "spin-up", "approach"]
+    }
+
+    /// The drum settled and turning at full speed (filled, settled and spun up first).
+    fn bench_state(&self, config: &SceneConfig) -> Result<Simulation, RunError> {
+        tracing::info!(
+            "settling and spinning up the drum first (not timed); to time from a saved state, make one with `scree run FILE --out DIR --stop-after spin-up` and run `scree bench --from DIR/checkpoint`"
+        );
+        rotating_state(self, config)
+    }
+
+    fn check_quantities(&self, _config: &SceneConfig) -> Vec<SceneQuantity> {
+        vec![
+            SceneQuantity {
+                key: "rotation_rad_s",
+                label: "rotation",
+                value: self.omega(),
+                unit: "rad/s",
+            },
+            SceneQuantity {
+                key: "rotation_rpm",
+                label: "rotation",
+                value: self.omega() * 60.0 / (2.0 * scree_core::PI),
+                unit: "rpm",
+            },
+            SceneQuantity {
+                key: "froude_number",
+                label: "Froude number",
+                value: self.froude_number(),
+                unit: "",
+            },
+        ]
+    }
 }
 
-/// The diagnosis a failed run writes.
-const FAILURE_REPORT: &str = "failure.json";
-/// The last particle state a failed run writes.
-const FAILURE_STATE: &str = "failure.vtp";
-
-/// Runs a drum scene through all its phases (or up to `options.stop_after`) and writes
-/// `summary.json`, `field.csv`, `profile.csv`, `field.png` and `profile.png` to
-/// `options.out_dir`, with checkpoints in `<out_dir>/checkpoint`.
-pub fn run_drum(config: &SceneConfig, options: &RunOptions) -> Result<DrumOutcome, RunError> {
-    let run = DrumRun::new(config, options.progress)?;
-    drive(run, options)
+/// The result of a finished run in a few lines.
+fn headline(summary: &DrumSummary) -> String {
+    format!(
+        "angle of repose {:.2} deg, flowing layer {:.2} d, surface velocity {:.3} wR, steady: {}; {} particles, {} steps in {:.1} s ({:.3e} particle-steps/s)\n",
+        summary.dynamic_angle_of_repose_deg,
+        summary.flowing_layer_thickness_over_d,
+        summary.surface_velocity_over_wall_speed,
+        summary.steady_state.steady,
+        summary.particles,
+        summary.steps,
+        summary.wall_time_s,
+        summary.particle_steps_per_s
+    )
 }
 
-/// Resumes the run of `checkpoint` (whose config `config` is) and finishes it as
-/// [`run_drum`] would have: the same state after every step, the same outputs.
-pub fn resume_drum(
-    config: &SceneConfig,
-    checkpoint: &Checkpoint,
-    options: &RunOptions,
-) -> Result<DrumOutcome, RunError> {
-    let run = DrumRun::resume(config, checkpoint, options.progress)?;
-    drive(run, options)
-}
-
-/// Runs the phases of a built run (filled or restored, not yet stepped) into `options.out_dir`,
-/// once that folder is known to be writable.
-fn drive(mut run: DrumRun, options: &RunOptions) -> Result<DrumOutcome, RunError> {
+/// Runs the phases of a built run (filled or restored, not yet stepped) up to `last` into
+/// `options.out_dir`, once that folder is known to be writable.
+fn drive(mut run: DrumRun, options: &RunOptions, last: DrumPhase) -> Result<RunOutcome, RunError> {
     check_output_dir(&options.out_dir)?;
     let config = run.config;
     run.write_snapshots_to(&options.out_dir.join("snapshots"));
@@ -821,7 +810,6 @@ fn drive(mut run: DrumRun, options: &RunOptions) -> Result<DrumOutcome, RunError
         config.output.checkpoint_wall_interval,
         options.stop.clone(),
     ));
-    let last = options.stop_after.unwrap_or(DrumPhase::Sampling);
     if run.progress().phase > last {
         return Err(RunError::Output(format!(
             "the run is already past the {} phase (it stands at {}); `--stop-after` names a later phase or none",
@@ -837,7 +825,9 @@ fn drive(mut run: DrumRun, options: &RunOptions) -> Result<DrumOutcome, RunError
         }
     });
     match finished {
-        Ok(None) => Ok(DrumOutcome::Stopped(last)),
+        Ok(None) => Ok(RunOutcome::Stopped {
+            phase: last.name().into(),
+        }),
         Ok(Some((summary, analysis))) => {
             let sampler = run.sim.world.resource::<DrumSampler>();
             write_outputs(
@@ -847,7 +837,11 @@ fn drive(mut run: DrumRun, options: &RunOptions) -> Result<DrumOutcome, RunError
                 &sampler.field,
                 run.drum,
             )?;
-            Ok(DrumOutcome::Finished(Box::new(summary)))
+            Ok(RunOutcome::Finished {
+                summary: serde_json::to_value(&summary)
+                    .map_err(|e| RunError::Output(e.to_string()))?,
+                headline: headline(&summary),
+            })
         }
         Err(e @ RunError::Interrupted { .. }) => {
             run.bar.abandon();
@@ -864,19 +858,10 @@ fn drive(mut run: DrumRun, options: &RunOptions) -> Result<DrumOutcome, RunError
 /// What a failed run leaves behind: `failure.json` with the diagnosis and the flow-state series
 /// recorded so far, and `failure.vtp`, the last particle state, for inspection in ParaView.
 fn write_failure(dir: &Path, error: &RunError, run: &DrumRun) -> Result<(), RunError> {
-    std::fs::create_dir_all(dir).map_err(io_error(dir))?;
-    let clock = run.sim.clock();
-    let report = serde_json::json!({
-        "error": error.to_string(),
-        "step": clock.step,
-        "simulated_time_s": clock.time,
-        "flow_state": run.sim.world.resource::<DrumSampler>().series,
-    });
-    let path = dir.join(FAILURE_REPORT);
-    let text =
-        serde_json::to_string_pretty(&report).map_err(|e| RunError::Output(e.to_string()))?;
-    scree_core::write_atomic(&path, text.as_bytes()).map_err(io_error(&path))?;
-    let path = dir.join(FAILURE_STATE);
+    let series = &run.sim.world.resource::<DrumSampler>().series;
+    let record = serde_json::json!({ "flow_state": series });
+    scree_engine::write_failure(dir, error, &run.sim, record)?;
+    let path = dir.join(FAILURE_FILES[1]);
     scree_analysis::write_particles_vtp(&path, run.sim.particles()).map_err(io_error(&path))
 }
 
@@ -889,10 +874,7 @@ fn write_outputs(
 ) -> Result<(), RunError> {
     std::fs::create_dir_all(dir).map_err(io_error(dir))?;
     let omega_z = drum.omega_z();
-    let path = dir.join("summary.json");
-    let json =
-        serde_json::to_string_pretty(summary).map_err(|e| RunError::Output(e.to_string()))?;
-    scree_core::write_atomic(&path, json.as_bytes()).map_err(io_error(&path))?;
+    write_json(&dir.join("summary.json"), summary)?;
     let path = dir.join("field.csv");
     scree_analysis::write_field_csv(&path, field, omega_z, drum.radius())
         .map_err(io_error(&path))?;
