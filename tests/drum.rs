@@ -413,3 +413,73 @@ fn a_periodic_drum_shorter_than_twice_the_cutoff_is_refused() {
         assert!(text.contains(part), "`{text}` lacks `{part}`");
     }
 }
+
+/// The periodic slice of `configs/drum/slice_rough.toml` with `overrides`, run once per set of
+/// overrides: its summary and the run's headline.
+fn slice(name: &str, overrides: &[&str]) -> (DrumSummary, String) {
+    let config = scene(&config_file("drum/slice_rough.toml"), overrides);
+    let options = RunOptions {
+        out_dir: std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(name),
+        ..Default::default()
+    };
+    match drum(&config)
+        .run(&config, None, &options)
+        .expect("the slice runs")
+    {
+        RunOutcome::Finished { summary, headline } => (
+            serde_json::from_value(summary).expect("a drum summary"),
+            headline,
+        ),
+        RunOutcome::Stopped { phase } => panic!("stopped after {phase}"),
+    }
+}
+
+#[test]
+fn a_smooth_shell_lets_the_bed_of_a_periodic_slice_slip_and_says_so() {
+    // No end plates carry this bed: spheres at a smooth shell roll along it, so the shell's
+    // effective friction is far below μ and the bed slips.
+    let (s, headline) = slice("slice_smooth", &["scene.shell={ kind = \"smooth\" }"]);
+    let ratio = s
+        .shell
+        .wall_layer_speed_ratio
+        .expect("spheres at the shell");
+    assert!(
+        ratio < 1.0 - s.shell.slip_threshold,
+        "wall layer at {ratio}"
+    );
+    assert!(
+        s.shell.bed_slips && headline.contains("bed slips along the shell"),
+        "{headline}"
+    );
+    assert_eq!(s.glued_particles, 0);
+}
+
+#[test]
+fn a_rough_shell_carries_the_bed_of_a_periodic_slice_in_the_rolling_regime() {
+    let (s, headline) = slice("slice_rough", &[]);
+    assert!(!s.shell.bed_slips, "{headline}");
+    // The glued layer: 59 spheres per ring (chord ≥ d on the ring of radius R − d/2), 4 rings.
+    assert_eq!(s.glued_particles, 236);
+    // The passive bed turns with the drum: 0.963 of its rotation measured over one sampled
+    // revolution, 0.959 over three. What lag remains is the creep next to the flowing layer, not
+    // slip at the shell: 2.3 % 1.5 d from the shell, 9 % 4.5 d from it (`passive_profile`). The
+    // smooth shell's bed turns at 0.47.
+    let passive = s.shell.passive_speed_ratio.expect("passive cells");
+    assert!(
+        (passive - 1.0).abs() < 0.05,
+        "passive bed at {passive} of the drum's rotation"
+    );
+    // The spheres at the glued layer move at 0.961-0.964 of its speed (the smooth shell's at 0.61).
+    let wall = s
+        .shell
+        .wall_layer_speed_ratio
+        .expect("spheres at the shell");
+    assert!(wall > 0.9, "wall layer at {wall}");
+    // Rolling regime: a steady inclined surface with a fast flowing layer.
+    assert!(s.steady_state.steady, "{:?}", s.steady_state);
+    assert!(
+        s.surface_velocity_over_wall_speed > 2.0,
+        "{}",
+        s.surface_velocity_over_wall_speed
+    );
+}

@@ -33,6 +33,7 @@ fn cluster() -> SceneSetup {
         walls: vec![],
         gravity: Vec3::ZERO,
         periodic: Default::default(),
+        glued: Default::default(),
     }
 }
 

@@ -59,6 +59,7 @@ fn rolling_sphere_decelerates_at_five_sevenths_mu_r_g_over_r() {
         }],
         gravity: Vec3::new(0.0, -G, 0.0),
         periodic: Default::default(),
+        glued: Default::default(),
     };
     let mut sim = Simulation::from_setup(&spec.config(), setup).unwrap();
     // Settle at rest (the sphere starts at the equilibrium overlap).

@@ -297,6 +297,7 @@ fn setup(spheres: &[ParticleInit], walls: Vec<Wall>) -> SceneSetup {
         walls,
         gravity: Vec3::ZERO,
         periodic: Default::default(),
+        glued: Default::default(),
     }
 }
 

@@ -219,7 +219,8 @@ impl FieldGrid {
         let cell_volume = self.cell * self.cell * (z_hi - z_lo);
         for (p, v) in particles.position.iter().zip(&particles.velocity) {
             let z = wrap(p.z);
-            if !(z >= z_lo && z < z_hi) {
+            // Kinematic spheres (1/m = 0: a rough shell's glued layer) are walls, not flow.
+            if v.w == 0.0 || !(z >= z_lo && z < z_hi) {
                 continue;
             }
             let Some((ix, iy)) = self.cell_of(p.x, p.y) else {

@@ -39,7 +39,9 @@ pub use metrics::{
     analyse_full,
 };
 pub use output::{write_field_csv, write_metrics_json, write_profile_csv};
-pub use passive::{PASSIVE_WALL_MARGIN_CELLS, SolidBodyCheck, solid_body_check};
+pub use passive::{
+    LagBin, PASSIVE_WALL_MARGIN_CELLS, SolidBodyCheck, passive_rotation, solid_body_check,
+};
 pub use plot::{FIELD_PNG_SIZE, PROFILE_PNG_SIZE, plot_field_png, plot_profile_png};
 pub use profile::{
     CentreLine, CentreLineProfile, FLUX_SUBSTEP, FluxBalance, ProfilePoint, flux_balance,

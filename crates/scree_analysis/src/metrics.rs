@@ -4,8 +4,8 @@ use scree_core::Real;
 use serde::Serialize;
 
 use crate::{
-    AnalysisError, CentreLine, CentreLineProfile, FieldGrid, FluxBalance, SurfaceFit, fit_surface,
-    flux_balance, solid_body_check,
+    AnalysisError, CentreLine, CentreLineProfile, FieldGrid, FluxBalance, LagBin, SurfaceFit,
+    fit_surface, flux_balance, passive_rotation, solid_body_check,
 };
 
 /// Chord fraction used by [`analyse`] for the free-surface fit: the central half.
@@ -41,6 +41,9 @@ pub struct DrumMetrics {
     pub passive_solid_body_error: Option<Real>,
     /// Cells used for `passive_solid_body_error`.
     pub passive_cells: usize,
+    /// Count-weighted mean u_θ/(ω r) over the whole passive bed, the layers at the shell
+    /// included (dimensionless; 1 = turning with the drum), `None` when no cell qualifies.
+    pub passive_speed_ratio: Option<Real>,
     /// Drum angular velocity about +z, rad/s.
     pub omega_z: Real,
     /// Drum radius, m.
@@ -67,6 +70,8 @@ pub struct DrumAnalysis {
     pub profile: CentreLineProfile,
     /// Flux balance across the centre line.
     pub flux: FluxBalance,
+    /// The passive bed's u_θ/(ω r) against depth below the shell, one diameter per bin.
+    pub passive_profile: Vec<LagBin>,
 }
 
 /// Analyses a time-averaged drum field: fits the free surface (central half of the chord),
@@ -120,13 +125,16 @@ pub fn analyse_full(
     let max_u = profile.max_surface_velocity()?;
     let flux = flux_balance(field, &line)?;
     let min_count = 0.5 * field.median_filled_count().unwrap_or(0.0);
-    let passive = solid_body_check(
+    let passive_depth = PASSIVE_DEPTH_OVER_LAYER * thickness.max(particle_diameter);
+    let passive = solid_body_check(field, &fit, omega_z, radius, passive_depth, min_count);
+    let rotation = passive_rotation(
         field,
         &fit,
         omega_z,
         radius,
-        PASSIVE_DEPTH_OVER_LAYER * thickness.max(particle_diameter),
+        passive_depth,
         min_count,
+        particle_diameter,
     );
     let metrics = DrumMetrics {
         dynamic_angle_of_repose_deg: fit.dynamic_angle_of_repose_deg,
@@ -140,6 +148,7 @@ pub fn analyse_full(
         flux_balance_rel: flux.relative_difference,
         passive_solid_body_error: passive.map(|p| p.mean_relative_error),
         passive_cells: passive.map_or(0, |p| p.cells),
+        passive_speed_ratio: rotation.as_ref().map(|r| r.0),
         omega_z,
         radius_m: radius,
         particle_diameter_m: particle_diameter,
@@ -152,5 +161,6 @@ pub fn analyse_full(
         line,
         profile,
         flux,
+        passive_profile: rotation.map_or_else(Vec::new, |r| r.1),
     })
 }

@@ -17,6 +17,72 @@ pub struct SolidBodyCheck {
     pub particles: Real,
 }
 
+/// The passive bed's lag behind the drum at one depth below the shell.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct LagBin {
+    /// Depth of the bin's middle below the shell, in particle diameters.
+    pub depth_over_d: Real,
+    /// Count-weighted mean of u_θ/(ω r) over the bin's cells, dimensionless: 1 when the bed
+    /// turns with the drum, below 1 when it lags.
+    pub speed_ratio: Real,
+    /// Cells in the bin.
+    pub cells: usize,
+}
+
+/// The passive bed's rotation against the drum's: count-weighted mean of u_θ/(ω r) over every
+/// passive cell (more than `min_depth` below the fitted surface `fit`, at least `min_count`
+/// particles per snapshot), the wall layers included, and the same in bins one diameter `d`
+/// (m) deep from the shell of `radius` (m) inwards. u_θ is the cell's velocity along the rigid
+/// rotation's direction, r the mean radius of its particles. `None` when no cell qualifies.
+pub fn passive_rotation(
+    field: &FieldGrid,
+    fit: &SurfaceFit,
+    omega_z: Real,
+    radius: Real,
+    min_depth: Real,
+    min_count: Real,
+    d: Real,
+) -> Option<(Real, Vec<LagBin>)> {
+    if omega_z == 0.0 || !omega_z.is_finite() || d <= 0.0 {
+        return None;
+    }
+    let (mut sum, mut weight) = (0.0, 0.0);
+    let mut bins: Vec<(Real, Real, usize)> = Vec::new();
+    for cell in field.cells() {
+        let centre = DVec2::new(cell.x, cell.y);
+        let r = DVec2::new(cell.mean_x, cell.mean_y);
+        if cell.count <= 0.0
+            || cell.count < min_count
+            || fit.depth_below(centre) <= min_depth
+            || r.length() <= 0.0
+        {
+            continue;
+        }
+        let rigid = omega_z * r.perp();
+        let ratio = DVec2::new(cell.u, cell.v).dot(rigid) / rigid.length_squared();
+        sum += cell.count * ratio;
+        weight += cell.count;
+        let k = ((radius - r.length()) / d).floor().max(0.0) as usize;
+        if bins.len() <= k {
+            bins.resize(k + 1, (0.0, 0.0, 0));
+        }
+        bins[k].0 += cell.count * ratio;
+        bins[k].1 += cell.count;
+        bins[k].2 += 1;
+    }
+    let profile = bins
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| b.2 > 0)
+        .map(|(k, b)| LagBin {
+            depth_over_d: k as Real + 0.5,
+            speed_ratio: b.0 / b.1,
+            cells: b.2,
+        })
+        .collect();
+    (weight > 0.0).then(|| (sum / weight, profile))
+}
+
 /// Cells closer to the drum wall than this many cell sizes are left out of the solid-body check:
 /// spheres there roll along the smooth shell, so they lag its rigid rotation by a boundary slip
 /// that is not part of the passive bed's flow.

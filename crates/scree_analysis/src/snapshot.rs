@@ -31,6 +31,12 @@ pub fn write_particles_vtp(path: impl AsRef<Path>, particles: &Particles) -> io:
                 Attribute::vectors("velocity").with_data(xyz(&particles.velocity)),
                 Attribute::vectors("angular_velocity").with_data(xyz(&particles.angular_velocity)),
                 Attribute::scalars("id", 1).with_data(particles.id.clone()),
+                // 1 for a kinematic sphere (glued to a wall), 0 for a free one.
+                Attribute::scalars("kinematic", 1).with_data(
+                    (0..particles.len())
+                        .map(|i| u8::from(particles.is_kinematic(i)))
+                        .collect::<Vec<u8>>(),
+                ),
             ],
             cell: Vec::new(),
         },

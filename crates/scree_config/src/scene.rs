@@ -3,7 +3,7 @@ use std::fmt;
 use bevy_ecs::world::World;
 use scree_broadphase::PeriodicBox;
 use scree_core::{ConfigResult, Particles, Real, StepSchedule, Vec3};
-use scree_walls::Wall;
+use scree_walls::{GluedParticles, Wall};
 
 use crate::SceneConfig;
 
@@ -55,6 +55,8 @@ pub struct SceneSetup {
     pub gravity: Vec3,
     /// Periodic axes.
     pub periodic: PeriodicBox,
+    /// Kinematic particles glued to walls (indices into the scene's walls; none by default).
+    pub glued: GluedParticles,
 }
 
 /// The number of particles of a scene and the key that sets it (for messages).

@@ -262,6 +262,7 @@ fn two(x: [Vec3; 2], v: [Vec3; 2], w: [Vec3; 2], r: [Real; 2]) -> SceneSetup {
         walls: vec![],
         gravity: Vec3::ZERO,
         periodic: Default::default(),
+        glued: Default::default(),
     }
 }
 
@@ -281,6 +282,7 @@ pub fn with_floor(p: ParticleInit) -> SceneSetup {
         }],
         gravity: Vec3::ZERO,
         periodic: Default::default(),
+        glued: Default::default(),
     }
 }
 
@@ -466,6 +468,7 @@ fn generic_pair(v: Real, swapped: bool) -> SceneSetup {
         walls: vec![],
         gravity: Vec3::ZERO,
         periodic: Default::default(),
+        glued: Default::default(),
     }
 }
 

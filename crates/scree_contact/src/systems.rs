@@ -355,9 +355,13 @@ pub fn compute_wall_forces<K: PairKernel, R: RollingResistance>(
         .with_min_len(items_per_task(n, PARALLEL_PARTICLES, PARTICLES_PER_TASK))
         .enumerate()
         .for_each(|(s, ((f, t), hist))| {
+            let v = p.velocity[s];
+            if v.w == 0.0 {
+                // A kinematic sphere moves with its wall: walls do not touch it.
+                return;
+            }
             let x = p.position[s].truncate();
             let r = p.position[s].w;
-            let v = p.velocity[s];
             for (wall, h) in walls.iter().zip(hist.iter_mut()) {
                 let Some(c) = wall.contact(x, r) else {
                     *h = K::History::default();

@@ -83,6 +83,28 @@ impl Particles {
             .push(p.angular_velocity.extend(1.0 / inertia));
     }
 
+    /// Appends a kinematic sphere: infinite mass and moment of inertia (1/m = 1/I = 0), so
+    /// contact forces do not move it; its motion is prescribed (e.g. glued to a wall, see
+    /// `scree_walls::GluedParticles`). It takes part in particle contacts, where its partner's
+    /// effective mass is the partner's own, and keeps its contact history like any sphere.
+    pub fn push_kinematic(&mut self, p: ParticleInit) {
+        self.id.push(self.id.len() as u32);
+        self.position.push(p.position.extend(p.radius));
+        self.velocity.push(p.velocity.extend(0.0));
+        self.angular_velocity.push(p.angular_velocity.extend(0.0));
+    }
+
+    /// True when slot `i` holds a kinematic sphere (see [`Particles::push_kinematic`]).
+    #[inline]
+    pub fn is_kinematic(&self, i: usize) -> bool {
+        self.velocity[i].w == 0.0
+    }
+
+    /// Number of free (not kinematic) spheres.
+    pub fn free_count(&self) -> usize {
+        self.velocity.iter().filter(|v| v.w != 0.0).count()
+    }
+
     /// Radius of slot `i`, m.
     #[inline]
     pub fn radius(&self, i: usize) -> Real {
@@ -133,17 +155,21 @@ impl Particles {
         slot
     }
 
-    /// Total kinetic energy (translation + rotation), J.
+    /// Total kinetic energy (translation + rotation) of the free spheres, J (kinematic ones,
+    /// of infinite mass, are left out).
     pub fn kinetic_energy(&self) -> Real {
         let t: Real = self
             .velocity
             .iter()
+            .filter(|v| v.w != 0.0)
             .map(|v| 0.5 * v.truncate().length_squared() / v.w)
             .sum();
         let r: Real = self
             .angular_velocity
             .iter()
-            .map(|w| 0.5 * w.truncate().length_squared() / w.w)
+            .zip(&self.velocity)
+            .filter(|(_, v)| v.w != 0.0)
+            .map(|(w, _)| 0.5 * w.truncate().length_squared() / w.w)
             .sum();
         t + r
     }

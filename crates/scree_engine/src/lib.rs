@@ -25,7 +25,7 @@ use scree_core::{
     SimClock, StepSchedule, StepSystems, format_number, register_state, register_state_check,
 };
 use scree_integrate::IntegrateNeeds;
-use scree_walls::{Walls, advance_walls};
+use scree_walls::{Walls, advance_walls, move_glued_particles};
 
 /// Fewest steps per collision that the time step may give (a stability bound).
 pub const MIN_STEPS_PER_COLLISION: Real = 10.0;
@@ -94,7 +94,14 @@ impl Simulation {
             mut walls,
             gravity,
             periodic,
+            glued,
         } = setup;
+        glued
+            .check(&particles, walls.len())
+            .map_err(|message| ConfigError::Invalid {
+                key: "scene".into(),
+                message: format!("the scene's glued particles are inconsistent: {message}"),
+            })?;
         for (k, w) in config.walls.iter().enumerate() {
             walls.push(w.clone().validated(&format!("walls[{k}]"))?);
         }
@@ -130,6 +137,11 @@ impl Simulation {
         }
         world.insert_resource(Walls { walls });
         register_state::<Walls>(&mut world, "walls");
+        if !glued.is_empty() {
+            // Before the drift: it gives the glued particles their wall's motion for the step.
+            schedule.add(StepSystems::Integrate, move_glued_particles);
+            world.insert_resource(glued);
+        }
         // What is integrated follows from what the installed kernels produce.
         scree_integrate::install(
             &mut schedule,

@@ -43,7 +43,8 @@ pub fn install(builder: &mut StepSchedule, needs: IntegrateNeeds) {
     };
 }
 
-/// Kick and drift of the centres: v += Δt·(F/m + g), x += Δt·v.
+/// Kick and drift of the centres: v += Δt·(F/m + g), x += Δt·v (kinematic particles, 1/m = 0,
+/// only drift).
 pub fn integrate_translation(
     mut particles: ResMut<Particles>,
     loads: Res<Loads>,
@@ -63,6 +64,8 @@ pub fn integrate_translation(
         .with_min_len(items_per_task(n, PARALLEL_PARTICLES, PARTICLES_PER_TASK))
         .for_each(|((x, v), f)| {
             let inv_mass = v.w;
+            // A kinematic particle (1/m = 0) drifts with the velocity its motion prescribes.
+            let g = if inv_mass == 0.0 { Vec3::ZERO } else { g };
             let vn = v.truncate() + dt * (f.truncate() * inv_mass + g);
             *v = vn.extend(inv_mass);
             *x = (x.truncate() + dt * vn).extend(x.w);

@@ -228,7 +228,7 @@ impl Wall {
         let m = self.motion;
         let rotation = glam::DQuat::from_scaled_axis(m.angular_velocity * dt);
         let shift = m.velocity * dt;
-        let move_point = |p: Vec3| m.center + shift + rotation * (p - m.center);
+        let move_point = |p: Vec3| m.carry(p, dt);
         self.shape = match self.shape {
             WallShape::Plane { point, normal } => WallShape::Plane {
                 point: move_point(point),
@@ -253,6 +253,89 @@ impl Wall {
 pub struct Walls {
     /// Walls in config order.
     pub walls: Vec<Wall>,
+}
+
+/// Kinematic spheres glued to walls (a rough shell, a rough plate): each moves rigidly with
+/// its wall — position, velocity ω × (x − c) + v and spin ω — instead of being integrated.
+/// They take part in particle contacts (with infinite mass, see
+/// [`Particles::push_kinematic`](scree_core::Particles::push_kinematic)) and walls do not touch
+/// them. Fixed by the scene's set-up, so not part of a checkpoint's state.
+#[derive(Resource, Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct GluedParticles {
+    /// Per particle id: the index in [`Walls`] of the wall it is glued to, or [`NOT_GLUED`].
+    pub wall_of_id: Vec<u32>,
+}
+
+/// [`GluedParticles::wall_of_id`] of a free particle.
+pub const NOT_GLUED: u32 = u32::MAX;
+
+impl GluedParticles {
+    /// True when no particle is glued (the engine then installs no system for them).
+    pub fn is_empty(&self) -> bool {
+        self.wall_of_id.iter().all(|&w| w == NOT_GLUED)
+    }
+
+    /// Checks that every glued particle is kinematic and names a wall among `walls`; returns
+    /// what disagrees.
+    pub fn check(&self, particles: &scree_core::Particles, walls: usize) -> Result<(), String> {
+        if self.is_empty() {
+            return Ok(());
+        }
+        if self.wall_of_id.len() != particles.len() {
+            return Err(format!(
+                "{} glued entries for {} particles",
+                self.wall_of_id.len(),
+                particles.len()
+            ));
+        }
+        for (slot, &id) in particles.id.iter().enumerate() {
+            let wall = self.wall_of_id[id as usize];
+            if wall != NOT_GLUED && (wall as usize >= walls || !particles.is_kinematic(slot)) {
+                return Err(format!(
+                    "particle {id} is glued to wall {wall} of {walls}, and must be kinematic"
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl WallMotion {
+    /// Where the rigid motion carries `point` (m) in `dt` seconds:
+    /// x′ = c + v·dt + R(ω·dt)(x − c).
+    pub fn carry(&self, point: Vec3, dt: Real) -> Vec3 {
+        let rotation = glam::DQuat::from_scaled_axis(self.angular_velocity * dt);
+        self.center + self.velocity * dt + rotation * (point - self.center)
+    }
+}
+
+/// Gives every glued particle the velocity that carries it with its wall over the coming step:
+/// the chord (x′ − x)/dt of the wall's rigid motion, which is the leap-frog half-step velocity,
+/// and the wall's spin. Runs just before the drift of the integrator, which then moves the
+/// particle to x′ (kinematic particles feel no gravity). Installed only when there are some.
+pub fn move_glued_particles(
+    mut particles: ResMut<scree_core::Particles>,
+    glued: Res<GluedParticles>,
+    walls: Res<Walls>,
+    clock: Res<SimClock>,
+) {
+    let scree_core::Particles {
+        id,
+        position,
+        velocity,
+        angular_velocity,
+    } = &mut *particles;
+    let dt = clock.dt;
+    for (slot, &i) in id.iter().enumerate() {
+        let wall = glued.wall_of_id[i as usize];
+        if wall == NOT_GLUED {
+            continue;
+        }
+        let motion = walls.walls[wall as usize].motion;
+        let x = position[slot].truncate();
+        velocity[slot] = ((motion.carry(x, dt) - x) / dt).extend(0.0);
+        angular_velocity[slot] = motion.angular_velocity.extend(0.0);
+    }
 }
 
 /// Moves every wall whose geometry changes by one step (installed only when one does).

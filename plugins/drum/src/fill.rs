@@ -36,7 +36,11 @@ pub fn fill(drum: &DrumScene, config: &SceneConfig) -> ConfigResult<Particles> {
     let s = SPACING * d_max;
     let clearance = 1.03 * 0.5 * d_max;
     // The jitter moves a centre by up to √2·JITTER·d_max radially.
-    let reach = drum.radius() - clearance - std::f64::consts::SQRT_2 * JITTER * d_max;
+    // Inside the shell's glued layer, if it has one.
+    let reach = drum.radius()
+        - drum.shell.thickness()
+        - clearance
+        - std::f64::consts::SQRT_2 * JITTER * d_max;
     let half = 0.5 * drum.length;
     let z_sites: Vec<Real> = match drum.axial {
         AxialEnds::Walls => {

@@ -13,6 +13,9 @@
 
 pub mod fill;
 pub mod run;
+pub mod shell;
+
+pub use shell::{Shell, ShellKind};
 
 use bevy_ecs::world::World;
 use scree_broadphase::PeriodicBox;
@@ -70,6 +73,13 @@ pub struct DrumScene {
     /// Magnitude of gravity, m/s², along −y.
     #[serde(default = "default_gravity")]
     pub gravity: Real,
+    /// The shell's inner surface, smooth or rough (`[scene.shell]`).
+    #[serde(default, skip_serializing_if = "is_smooth")]
+    pub shell: Shell,
+}
+
+fn is_smooth(shell: &Shell) -> bool {
+    *shell == Shell::default()
 }
 
 fn default_packing_fraction() -> Real {
@@ -182,6 +192,7 @@ impl Scene for DrumScene {
         ConfigError::check_positive("scene.diameter", self.diameter, "m")?;
         ConfigError::check_positive("scene.length", self.length, "m")?;
         ConfigError::check_positive("scene.gravity", self.gravity, "m/s^2")?;
+        self.shell.validate(self)?;
         exactly_one(
             "scene.rpm",
             self.rpm.is_some(),
@@ -301,7 +312,10 @@ impl Scene for DrumScene {
     }
 
     fn setup(&self, config: &SceneConfig) -> ConfigResult<SceneSetup> {
-        let particles = fill::fill(self, config)?;
+        let mut particles = fill::fill(self, config)?;
+        let glued = self
+            .shell
+            .glue(self, &mut particles, config.particles.density, config.seed);
         let periodic = match self.axial {
             AxialEnds::Walls => PeriodicBox::NONE,
             AxialEnds::Periodic => PeriodicBox::NONE.with_axis(
@@ -316,6 +330,7 @@ impl Scene for DrumScene {
             walls: self.walls(),
             gravity: Vec3::new(0.0, -self.gravity, 0.0),
             periodic,
+            glued,
         })
     }
 

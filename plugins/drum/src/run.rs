@@ -19,7 +19,7 @@ use std::time::Instant;
 
 use bevy_ecs::prelude::*;
 use indicatif::{ProgressBar, ProgressStyle};
-use scree_analysis::{DrumAnalysis, FieldGrid, analyse_full, fit_surface};
+use scree_analysis::{DrumAnalysis, FieldGrid, LagBin, analyse_full, fit_surface};
 use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
 use scree_core::{Particles, Real, SimClock, Vec3, format_number};
@@ -29,7 +29,7 @@ use scree_engine::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::{AxialEnds, DrumScene};
+use crate::{AxialEnds, DrumScene, ShellKind};
 
 /// One record of the flow-state series.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -53,6 +53,53 @@ pub struct DrumSampler {
     pub averaging: bool,
     /// Kinetic energy and surface angle per snapshot, from full speed on.
     pub series: Vec<FlowSample>,
+    /// The free spheres at the shell, over the sampling window.
+    #[serde(default)]
+    pub wall_layer: WallLayer,
+}
+
+/// The free spheres touching the shell (smooth) or its glued layer (rough), summed over the
+/// snapshots of the sampling window: how fast they move along the shell against the shell.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct WallLayer {
+    /// A free sphere is in the layer when its outer edge reaches beyond this distance from the
+    /// axis, m: the shell's inner surface (the glued layer's inner side for a rough shell), less
+    /// 5 % of the mean diameter.
+    pub reach: Real,
+    /// Σ u_θ over the layer's spheres, m/s, with u_θ the velocity along the shell's motion.
+    pub speed_sum: Real,
+    /// Σ |ω|·ρ over the same spheres, m/s: the shell's speed at each sphere's distance ρ from
+    /// the axis.
+    pub shell_speed_sum: Real,
+    /// Sphere-snapshots summed.
+    pub samples: u64,
+}
+
+impl WallLayer {
+    /// Adds one snapshot of the free spheres of `particles` in `slab`, the drum turning at
+    /// `omega_z` (rad/s about +z).
+    fn add(&mut self, particles: &Particles, slab: AxialSlab, omega_z: Real) {
+        let sense = omega_z.signum();
+        for (x, v) in particles.position.iter().zip(&particles.velocity) {
+            let rho = x.x.hypot(x.y);
+            let z = x.z;
+            let inside = slab.periodic || (z >= slab.z_range.0 && z < slab.z_range.1);
+            if v.w == 0.0 || !inside || rho + x.w < self.reach || rho <= 0.0 {
+                continue;
+            }
+            // Counter-clockwise tangential velocity (x v_y − y v_x)/ρ, signed with the shell's sense.
+            self.speed_sum += sense * (x.x * v.y - x.y * v.x) / rho;
+            self.shell_speed_sum += omega_z.abs() * rho;
+            self.samples += 1;
+        }
+    }
+
+    /// Mean speed of the layer along the shell over the shell's own, dimensionless (1: carried
+    /// without slip); `None` before any sample.
+    pub fn speed_ratio(&self) -> Option<Real> {
+        (self.samples > 0 && self.shell_speed_sum > 0.0)
+            .then(|| self.speed_sum / self.shell_speed_sum)
+    }
 }
 
 impl DrumSampler {
@@ -81,6 +128,10 @@ impl DrumSampler {
             slab,
             averaging: false,
             series: Vec::new(),
+            wall_layer: WallLayer {
+                reach: drum.radius() - drum.shell.thickness() - 0.05 * d,
+                ..WallLayer::default()
+            },
         }
     }
 }
@@ -109,6 +160,7 @@ impl AxialSlab {
 pub fn sample_drum(
     particles: Res<Particles>,
     clock: Res<SimClock>,
+    walls: Res<scree_walls::Walls>,
     mut sampler: ResMut<DrumSampler>,
 ) {
     let mut snapshot = FieldGrid::new(sampler.field.radius(), sampler.field.cell_size());
@@ -124,6 +176,9 @@ pub fn sample_drum(
     });
     if sampler.averaging {
         slab.add(&mut sampler.field, &particles);
+        // The shell is the drum's first wall.
+        let omega_z = walls.walls[0].motion.angular_velocity.z;
+        sampler.wall_layer.add(&particles, slab, omega_z);
     }
 }
 
@@ -232,8 +287,12 @@ pub struct DrumSummary {
     pub froude_number: Real,
     /// ω, rad/s.
     pub rotation_rad_s: Real,
-    /// Number of particles.
+    /// Number of free particles (the bed).
     pub particles: usize,
+    /// Number of kinematic spheres glued on the shell (0 for a smooth shell).
+    pub glued_particles: usize,
+    /// How well the shell carries the bed.
+    pub shell: ShellGrip,
     /// Time step, s.
     pub dt_s: Real,
     /// Rayleigh time of the smallest sphere, s (null for laws without elastic constants).
@@ -246,7 +305,7 @@ pub struct DrumSummary {
     pub simulated_time_s: Real,
     /// Wall-clock time of the stepping (all phases), s.
     pub wall_time_s: Real,
-    /// particles × steps / wall time, 1/s.
+    /// (free + glued particles) × steps / wall time, 1/s: the cost of every sphere simulated.
     pub particle_steps_per_s: Real,
     /// Backend that ran the steps.
     pub backend: String,
@@ -272,6 +331,32 @@ pub struct DrumSummary {
     pub scree_version: String,
     /// The resolved config.
     pub config: serde_json::Value,
+}
+
+/// Largest slip of the free spheres at the shell, 1 − u_θ/(ω ρ), of a bed the shell carries:
+/// beyond it the run reports that the bed slips along the shell, and its surface angle is not a
+/// rolling-regime angle.
+pub const SLIP_THRESHOLD: Real = 0.25;
+
+/// How well the shell carries the bed: the slip at the shell and the passive bed's rotation
+/// against the drum's, over the sampling window.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShellGrip {
+    /// `"smooth"` or `"rough"`.
+    pub kind: ShellKind,
+    /// Mean u_θ/(ω ρ) of the free spheres touching the shell (or its glued layer),
+    /// dimensionless: 1 when the shell carries them without slip.
+    pub wall_layer_speed_ratio: Option<Real>,
+    /// Count-weighted mean u_θ/(ω r) over the passive bed's cells, the layers at the shell
+    /// included, dimensionless.
+    pub passive_speed_ratio: Option<Real>,
+    /// The passive bed's u_θ/(ω r) against depth below the shell, one diameter per bin.
+    pub passive_profile: Vec<LagBin>,
+    /// The slip beyond which the bed is said to slip ([`SLIP_THRESHOLD`]).
+    pub slip_threshold: Real,
+    /// True when 1 − `wall_layer_speed_ratio` exceeds `slip_threshold`: the bed slips along the
+    /// shell instead of turning with it.
+    pub bed_slips: bool,
 }
 
 /// The phases of a drum run, in order.
@@ -633,7 +718,9 @@ impl<'a> DrumRun<'a> {
         let solid: Real = p
             .position
             .iter()
-            .map(|x| 4.0 / 3.0 * scree_core::PI * x.w.powi(3))
+            .zip(&p.velocity)
+            .filter(|(_, v)| v.w != 0.0)
+            .map(|(x, _)| 4.0 / 3.0 * scree_core::PI * x.w.powi(3))
             .sum();
         SettledBed {
             solid_fraction: phi,
@@ -666,8 +753,17 @@ impl<'a> DrumRun<'a> {
         let sampler = self.sim.world.resource::<DrumSampler>();
         let steady_state = SteadyState::assess(&sampler.series, window_start, drum.period());
         let clock = self.sim.clock();
-        let particles = self.sim.particles().len();
+        let simulated = self.sim.particles().len();
+        let particles = self.sim.particles().free_count();
         let omega = drum.omega();
+        let wall_layer_speed_ratio = sampler.wall_layer.speed_ratio();
+        let bed_slips = wall_layer_speed_ratio.is_some_and(|r| 1.0 - r > SLIP_THRESHOLD);
+        if bed_slips {
+            tracing::warn!(
+                "bed slips along the shell: the spheres at the shell move at {:.2} of its speed; the surface angle is not a rolling-regime angle (a rough shell, `[scene.shell] kind = \"rough\"`, or more wall friction carries the bed)",
+                wall_layer_speed_ratio.unwrap_or(Real::NAN)
+            );
+        }
         let m = &analysis.metrics;
         let rayleigh = rayleigh_time(self.config, self.sim.particles().min_radius());
         let summary = DrumSummary {
@@ -681,13 +777,22 @@ impl<'a> DrumRun<'a> {
             froude_number: drum.froude_number(),
             rotation_rad_s: omega,
             particles,
+            glued_particles: simulated - particles,
+            shell: ShellGrip {
+                kind: drum.shell.kind,
+                wall_layer_speed_ratio,
+                passive_speed_ratio: m.passive_speed_ratio,
+                passive_profile: analysis.passive_profile.clone(),
+                slip_threshold: SLIP_THRESHOLD,
+                bed_slips,
+            },
             dt_s: clock.dt,
             rayleigh_time_s: rayleigh,
             dt_over_rayleigh: rayleigh.map(|t| clock.dt / t),
             steps: clock.step,
             simulated_time_s: clock.time,
             wall_time_s: progress.wall_time,
-            particle_steps_per_s: particles as Real * clock.step as Real / progress.wall_time,
+            particle_steps_per_s: simulated as Real * clock.step as Real / progress.wall_time,
             backend: "cpu".into(),
             threads: rayon::current_num_threads(),
             steady_state,
@@ -786,8 +891,25 @@ impl SceneRunner for DrumScene {
 
 /// The result of a finished run in a few lines.
 fn headline(summary: &DrumSummary) -> String {
+    let shell = &summary.shell;
+    let ratio = |r: Option<Real>| r.map_or("-".into(), |r| format!("{r:.3}"));
+    let grip = format!(
+        "{} shell: spheres at the shell at {} of its speed, passive bed at {}",
+        match shell.kind {
+            ShellKind::Smooth => "smooth",
+            ShellKind::Rough => "rough",
+        },
+        ratio(shell.wall_layer_speed_ratio),
+        ratio(shell.passive_speed_ratio)
+    );
+    if shell.bed_slips {
+        return format!(
+            "bed slips along the shell ({grip}; slip above {}): no rolling-regime angle; {} particles, {} steps in {:.1} s\n",
+            shell.slip_threshold, summary.particles, summary.steps, summary.wall_time_s
+        );
+    }
     format!(
-        "angle of repose {:.2} deg, flowing layer {:.2} d, surface velocity {:.3} wR, steady: {}; {} particles, {} steps in {:.1} s ({:.3e} particle-steps/s)\n",
+        "{grip}\nangle of repose {:.2} deg, flowing layer {:.2} d, surface velocity {:.3} wR, steady: {}; {} particles, {} steps in {:.1} s ({:.3e} particle-steps/s)\n",
         summary.dynamic_angle_of_repose_deg,
         summary.flowing_layer_thickness_over_d,
         summary.surface_velocity_over_wall_speed,

@@ -120,6 +120,7 @@ impl Scene for ImpactScene {
             walls,
             gravity: Vec3::ZERO,
             periodic: Default::default(),
+            glued: Default::default(),
         })
     }
 

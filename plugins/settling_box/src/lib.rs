@@ -145,6 +145,7 @@ impl Scene for SettlingBox {
             walls,
             gravity: Vec3::from(self.gravity),
             periodic: periodic_box,
+            glued: Default::default(),
         })
     }
 
