@@ -4,7 +4,7 @@ use glam::DVec2;
 use scree_core::Real;
 use serde::Serialize;
 
-use crate::{FieldGrid, SurfaceFit};
+use crate::{FieldCell, FieldGrid, SurfaceFit};
 
 /// Result of [`solid_body_check`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -48,16 +48,7 @@ pub fn passive_rotation(
     }
     let (mut sum, mut weight) = (0.0, 0.0);
     let mut bins: Vec<(Real, Real, usize)> = Vec::new();
-    for cell in field.cells() {
-        let centre = DVec2::new(cell.x, cell.y);
-        let r = DVec2::new(cell.mean_x, cell.mean_y);
-        if cell.count <= 0.0
-            || cell.count < min_count
-            || fit.depth_below(centre) <= min_depth
-            || r.length() <= 0.0
-        {
-            continue;
-        }
+    for (cell, r) in passive_cells(field, fit, min_depth, min_count) {
         let rigid = omega_z * r.perp();
         let ratio = DVec2::new(cell.u, cell.v).dot(rigid) / rigid.length_squared();
         sum += cell.count * ratio;
@@ -110,20 +101,11 @@ pub fn solid_body_check(
     }
     let c = field.cell_size();
     let (mut sum, mut weight, mut cells) = (0.0, 0.0, 0usize);
-    for cell in field.cells() {
-        let centre = DVec2::new(cell.x, cell.y);
-        if cell.count <= 0.0
-            || cell.count < min_count
-            || fit.depth_below(centre) <= min_depth
-            || centre.length() > radius - PASSIVE_WALL_MARGIN_CELLS * c
-        {
+    for (cell, r) in passive_cells(field, fit, min_depth, min_count) {
+        if DVec2::new(cell.x, cell.y).length() > radius - PASSIVE_WALL_MARGIN_CELLS * c {
             continue;
         }
-        let r = DVec2::new(cell.mean_x, cell.mean_y);
         let rl = r.length();
-        if rl <= 0.0 {
-            continue;
-        }
         let rigid = omega_z * r.perp();
         let err = (DVec2::new(cell.u, cell.v) - rigid).length() / (omega_z.abs() * rl);
         sum += cell.count * err;
@@ -134,5 +116,24 @@ pub fn solid_body_check(
         mean_relative_error: sum / weight,
         cells,
         particles: weight,
+    })
+}
+
+/// The passive bed's cells of `field`: holding at least `min_count` particles per snapshot, with
+/// their centre more than `min_depth` (m) below the fitted surface `fit`; each with the mean
+/// position r of its particles (m, never the axis itself).
+fn passive_cells<'a>(
+    field: &'a FieldGrid,
+    fit: &'a SurfaceFit,
+    min_depth: Real,
+    min_count: Real,
+) -> impl Iterator<Item = (FieldCell, DVec2)> + 'a {
+    field.cells().filter_map(move |cell| {
+        let r = DVec2::new(cell.mean_x, cell.mean_y);
+        (cell.count > 0.0
+            && cell.count >= min_count
+            && fit.depth_below(DVec2::new(cell.x, cell.y)) > min_depth
+            && r.length() > 0.0)
+            .then_some((cell, r))
     })
 }

@@ -237,6 +237,39 @@ fn solid_body_error_sees_a_slipping_bed() {
 }
 
 #[test]
+fn passive_rotation_sees_a_bed_lagging_near_the_shell() {
+    // The bed turns rigidly (ω = 2 rad/s), except the spheres within 10 mm of the shell, which
+    // move at 80 % of the drum's speed: the profile shows 0.8 in the bins 0-10 mm deep (the
+    // cells straddling 10 mm mix both), 1 deeper, and the overall ratio lies between.
+    let bed = standard(2.0);
+    let mut p = bed.particles(1.0);
+    let (a, b, s) = (bed.intercept(), bed.slope, bed.norm());
+    for (pos, vel) in p.position.iter().zip(p.velocity.iter_mut()) {
+        if (a + b * pos.x - pos.y) / s >= bed.h && pos.x.hypot(pos.y) > R - 0.010 {
+            vel.x *= 0.8;
+            vel.y *= 0.8;
+        }
+    }
+    let mut field = FieldGrid::new(R, CELL);
+    field.accumulate(&p, SLAB);
+    let fit = fit_surface(&field, 0.5).unwrap();
+    let d = 0.002; // bins of 2 mm
+    let (overall, profile) =
+        scree_analysis::passive_rotation(&field, &fit, 2.0, R, 3.0 * bed.h, 1.0, d)
+            .expect("passive cells");
+    for bin in &profile {
+        let depth = bin.depth_over_d * d;
+        if depth < 0.006 {
+            assert!((bin.speed_ratio - 0.8).abs() < 1e-9, "{bin:?}");
+        } else if depth > 0.014 {
+            assert!((bin.speed_ratio - 1.0).abs() < 1e-9, "{bin:?}");
+        }
+    }
+    assert!(profile.iter().any(|b| b.depth_over_d * d > 0.014));
+    assert!(overall > 0.8 && overall < 1.0, "{overall}");
+}
+
+#[test]
 fn unbalanced_layer_is_reported() {
     // Surface speed 1.5 × the balancing one: the analytic fluxes no longer match.
     let mut bed = standard(2.0);
