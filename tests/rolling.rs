@@ -56,6 +56,7 @@ fn rolling_sphere_decelerates_at_five_sevenths_mu_r_g_over_r() {
                 normal: Vec3::Y,
             },
             motion: WallMotion::default(),
+            contact: Default::default(),
         }],
         gravity: Vec3::new(0.0, -G, 0.0),
         periodic: Default::default(),

@@ -255,6 +255,7 @@ fn only_a_moving_wall_surface_is_advanced() {
 mod misreporting {
     use scree_contact::{
         ContactForce, ContactLaw, ContactPoint, InstalledLaw, LawBundle, NoRolling, PairKernel,
+        WallMaterials,
     };
     use scree_core::{ConfigResult, Real, Vec3};
 
@@ -294,12 +295,11 @@ mod misreporting {
         fn elastic_properties(&self) -> Option<(Real, Real)> {
             None
         }
-        fn build(&self) -> ConfigResult<Box<dyn InstalledLaw>> {
+        fn build(&self, walls: &WallMaterials) -> ConfigResult<Box<dyn InstalledLaw>> {
             Ok(Box::new(LawBundle {
                 pair: Sideways,
-                wall: Sideways,
                 pair_rolling: NoRolling,
-                wall_rolling: NoRolling,
+                walls: walls.map(|_| (Sideways, NoRolling)),
             }))
         }
     }

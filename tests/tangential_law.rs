@@ -1,7 +1,7 @@
 //! The tangential part of the `zhou_hertz_mindlin` law against Mindlin (1949) theory
 //! (`scree_testkit::mindlin`, `scree_testkit::elastic`) and the rules of reference §4.2.
 //!
-//! Through the law's probes (`ContactLaw::build()?.pair_probe()` / `wall_probe()`, the law
+//! Through the law's probes (`ContactLaw::build(walls)?.pair_probe()` / `wall_probe(0)`, the law
 //! parsed from TOML):
 //! - the full-slip displacement is δs,max = 3μF_n/(16G*a) (to 1e-6; G* and a = √(R*δn) from the
 //!   testkit), with F_n the Hertz force (to 1e-12), for particle pairs and for walls of the same
@@ -20,7 +20,7 @@
 //! (|F_t| < 1e-6 |F_n|), while a spin off by the lever error δn/2R would be detected.
 
 use scree_config::SceneSetup;
-use scree_contact::{ContactLaw, ContactPoint, ContactProbe};
+use scree_contact::{ContactLaw, ContactPoint, ContactProbe, WallMaterials};
 use scree_core::{ParticleInit, Particles, Real, Vec3};
 use scree_engine::Simulation;
 use scree_testkit::chung_ooi;
@@ -86,7 +86,9 @@ fn probe_cases() -> Vec<ProbeCase> {
         (BASE, BASE_RADIUS, 0.5),
         (chung_ooi::GLASS, chung_ooi::TEST1_RADIUS, 0.3),
     ] {
-        let built = law(&zhou_contact(m, mu, 0.0, 0.0)).build().unwrap();
+        let built = law(&zhou_contact(m, mu, 0.0, 0.0))
+            .build(&WallMaterials::plain(1))
+            .unwrap();
         let g = effective_shear_modulus(m.young, m.poisson, m.young, m.poisson);
         out.push(ProbeCase {
             name: format!("pair E = {:e}", m.young),
@@ -97,7 +99,7 @@ fn probe_cases() -> Vec<ProbeCase> {
         });
         out.push(ProbeCase {
             name: format!("same-material wall E = {:e}", m.young),
-            probe: built.wall_probe(),
+            probe: built.wall_probe(0).expect("one wall"),
             mu,
             hertz: HertzImpact::particle_wall_same(m.young, m.poisson, r, m.density),
             g_star: g,
@@ -112,7 +114,11 @@ fn probe_cases() -> Vec<ProbeCase> {
     let r = chung_ooi::TEST1_RADIUS;
     out.push(ProbeCase {
         name: "glass on Al-alloy wall".into(),
-        probe: law(&text).build().unwrap().wall_probe(),
+        probe: law(&text)
+            .build(&WallMaterials::plain(1))
+            .unwrap()
+            .wall_probe(0)
+            .expect("one wall"),
         mu: 0.4,
         hertz: HertzImpact {
             effective_modulus: effective_modulus(m.young, m.poisson, w.young, w.poisson),
@@ -317,6 +323,7 @@ fn engine_forgets_the_history_when_a_contact_opens() {
             normal: Vec3::Y,
         },
         motion: WallMotion::default(),
+        contact: Default::default(),
     };
     let cases = [
         (

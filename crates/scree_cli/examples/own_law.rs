@@ -7,6 +7,7 @@
 
 use scree_contact::{
     ContactForce, ContactPoint, InstalledLaw, LawBundle, LawKey, NoRolling, PairKernel,
+    WallMaterials,
 };
 use scree_core::{ConfigResult, Real};
 
@@ -67,9 +68,9 @@ scree_contact::register_law! {
         fn elastic_properties(&self) -> Option<(Real, Real)> {
             None
         }
-        fn build(&self) -> ConfigResult<Box<dyn InstalledLaw>> {
+        fn build(&self, walls: &WallMaterials) -> ConfigResult<Box<dyn InstalledLaw>> {
             let k = SpringKernel { stiffness: self.stiffness };
-            Ok(Box::new(LawBundle { pair: k, wall: k, pair_rolling: NoRolling, wall_rolling: NoRolling }))
+            Ok(Box::new(LawBundle { pair: k, pair_rolling: NoRolling, walls: walls.map(|_| (k, NoRolling)) }))
         }
     }
 }

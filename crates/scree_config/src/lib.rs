@@ -18,7 +18,7 @@ mod schema;
 use std::path::Path;
 
 use scree_broadphase::BroadphaseSettings;
-use scree_contact::{ContactLaw, registered_laws};
+use scree_contact::{ContactLaw, check_wall_table, registered_keys, registered_laws};
 use scree_core::{ConfigError, ConfigResult, Real};
 use scree_walls::Wall;
 use serde::{Deserialize, Serialize};
@@ -233,6 +233,7 @@ impl SceneConfig {
         )?;
         for (k, w) in self.walls.iter().enumerate() {
             w.clone().validated(&format!("walls[{k}]"))?;
+            self.check_wall_contact(&format!("walls[{k}].contact"), &w.contact)?;
         }
         let mut warnings = self.contact.validate()?;
         warnings.extend(self.scene.validate(self)?);
@@ -249,6 +250,13 @@ impl SceneConfig {
     /// Name of the scene kind (`[scene] type`).
     pub fn scene_type(&self) -> &'static str {
         self.scene.typetag_name()
+    }
+
+    /// Checks a wall's own contact table, given at `key` (e.g. `walls[1].contact`), against the
+    /// wall keys of the contact law: what a scene calls in [`Scene::validate`] on the `contact`
+    /// tables it gives its own walls, so that an error names the key where it was written.
+    pub fn check_wall_contact(&self, key: &str, table: &toml::Table) -> ConfigResult<()> {
+        check_wall_table(registered_keys(self.contact_model()), key, table)
     }
 
     /// Name of the contact model (`[contact] model`).

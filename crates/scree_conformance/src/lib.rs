@@ -35,7 +35,9 @@
 use scree_scenes as _;
 
 use scree_config::{SceneConfig, SceneSetup};
-use scree_contact::{ContactLaw, ContactPoint, KernelOutputs, LawRegistration, registered_laws};
+use scree_contact::{
+    ContactLaw, ContactPoint, KernelOutputs, LawRegistration, WallMaterials, registered_laws,
+};
 use scree_core::{ParticleInit, Particles, Real, Vec3};
 use scree_engine::Simulation;
 use scree_scenes::ImpactReport;
@@ -189,11 +191,11 @@ fn examples_parse_into_their_own_model(case: &LawCase) {
 
 fn zero_force_at_zero_overlap_small_repulsion_at_tiny_overlap(case: &LawCase) {
     let config = case.config();
-    let law = config.contact.build().unwrap();
+    let law = config.contact.build(&WallMaterials::plain(1)).unwrap();
     let (m, r) = (mass(R), R);
     for (what, mut probe, r_eff, m_eff) in [
         ("pair", law.pair_probe(), 0.5 * r, 0.5 * m),
-        ("wall", law.wall_probe(), r, m),
+        ("wall", law.wall_probe(0).expect("one wall"), r, m),
     ] {
         let c = |overlap: Real| ContactPoint {
             normal: Vec3::Y,
@@ -281,6 +283,7 @@ pub fn with_floor(p: ParticleInit) -> SceneSetup {
                 normal: Vec3::Y,
             },
             motion: Default::default(),
+            contact: Default::default(),
         }],
         gravity: Vec3::ZERO,
         periodic: Default::default(),

@@ -7,6 +7,7 @@ use scree_core::{ConfigError, ConfigResult, Real, allowed_range};
 use serde::Serialize;
 
 use crate::LawRegistration;
+use crate::wall::check_wall_table;
 
 /// One key of a `[contact]` table.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,13 +80,17 @@ impl LawKey {
     }
 }
 
-/// Checks every bounded key of `keys` that `law` (a `[contact]` struct) holds against its range:
-/// an error names `contact.<key>`, the value, the allowed range and the unit.
+/// Checks every bounded key of `keys` that `law` (a `[contact]` struct) holds against its range,
+/// and its `[contact.wall]` table (field `wall`) with [`check_wall_table`]: an error names
+/// `contact.<key>`, the value, the allowed range and the unit.
 pub fn check_keys<L: Serialize>(law: &L, keys: &[LawKey]) -> ConfigResult<()> {
     let table = toml::Value::try_from(law).map_err(|e| ConfigError::Invalid {
         key: "contact".into(),
         message: format!("the table does not serialise: {e}"),
     })?;
+    if let Some(toml::Value::Table(wall)) = table.get("wall") {
+        check_wall_table(keys, "contact.wall", wall)?;
+    }
     for k in keys
         .iter()
         .filter(|k| k.lower.is_some() || k.upper.is_some())

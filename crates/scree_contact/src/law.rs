@@ -1,14 +1,18 @@
 use std::fmt;
 
 use bevy_ecs::prelude::World;
-use scree_core::{ConfigResult, Real, StepSchedule, StepSystems, register_state};
+use scree_core::{
+    ConfigResult, Real, StepSchedule, StepSystems, register_state, register_state_check,
+};
+use scree_walls::Walls;
 
 use crate::kernel::{ContactForce, ContactPoint, NormalForce, NormalOnly, PairKernel};
 use crate::rolling::{NoRolling, RollingResistance};
 use crate::systems::{
-    Kernels, PairHistory, PairLoads, WallHistory, carry_pair_history, compute_pair_forces,
-    compute_wall_forces, gather_pair_loads, permute_wall_history,
+    Kernels, PairHistory, PairLoads, WallHistory, WallKernels, carry_pair_history,
+    compute_pair_forces, compute_wall_forces, gather_pair_loads, permute_wall_history,
 };
+use crate::wall::WallMaterials;
 
 /// A contact law's configuration: the `[contact]` table of a scene, chosen by its `model` key.
 ///
@@ -22,12 +26,14 @@ pub trait ContactLaw: fmt::Debug + Send + Sync {
     /// unit. Returns warnings for values that are accepted but unusual.
     fn validate(&self) -> ConfigResult<Vec<String>>;
 
-    /// Sliding (Coulomb) friction coefficient μ, dimensionless; 0 means frictionless, and the
-    /// law then keeps no tangential history.
+    /// Sliding (Coulomb) friction coefficient μ of particle–particle contacts, dimensionless
+    /// (walls have their own, from `[contact.wall]` and each wall's `contact` table). For
+    /// messages and the conformance suite: what is installed follows from the parts
+    /// [`ContactLaw::build`] returns ([`LawParts::boxed`]).
     fn sliding_friction(&self) -> Real;
 
-    /// Rolling friction coefficient μr, dimensionless: a torque −μr·R_i·|F_n|·ω̂_i on each
-    /// particle per contact. 0 removes the rolling code from the schedule.
+    /// Rolling friction coefficient μr of particle–particle contacts, dimensionless (for
+    /// messages and the conformance suite, as [`ContactLaw::sliding_friction`]).
     fn rolling_friction(&self) -> Real;
 
     /// Duration of a normal collision, s, for a pair of effective mass `effective_mass` (kg) and
@@ -39,8 +45,11 @@ pub trait ContactLaw: fmt::Debug + Send + Sync {
     /// them (the Rayleigh time needs both); `None` for purely phenomenological laws.
     fn elastic_properties(&self) -> Option<(Real, Real)>;
 
-    /// Mixes the parameters once and returns the kernels ready to install.
-    fn build(&self) -> ConfigResult<Box<dyn InstalledLaw>>;
+    /// Mixes the parameters once for a scene whose walls have the materials `walls` (each
+    /// wall's own `contact` table, checked against the law's wall keys) and returns the kernels
+    /// ready to install: one particle–particle kernel, and one wall kernel and rolling model per
+    /// wall material, its parameters read by [`WallMaterials::resolve`].
+    fn build(&self, walls: &WallMaterials) -> ConfigResult<Box<dyn InstalledLaw>>;
 }
 
 /// One entry of the law registry, submitted by each plugin with [`inventory::submit!`].
@@ -67,11 +76,12 @@ pub fn registered_laws() -> Vec<&'static LawRegistration> {
     laws
 }
 
-/// What the scene contains, which decides which systems a law installs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct SceneNeeds {
-    /// Number of walls; 0 installs no wall system.
-    pub walls: usize,
+/// The key table of the registered law `name` (empty when no law of that name is registered).
+pub fn registered_keys(name: &str) -> &'static [crate::LawKey] {
+    inventory::iter::<LawRegistration>
+        .into_iter()
+        .find(|l| l.name == name)
+        .map_or(&[], |l| l.keys)
 }
 
 /// What the installed kernels produce, which decides what the integrator integrates: the one
@@ -90,21 +100,18 @@ pub struct KernelOutputs {
 
 /// A built law, ready to add its systems to the schedule.
 pub trait InstalledLaw: Send + Sync {
-    /// Inserts the law's resources and adds its monomorphised systems; returns what they
-    /// produce (also inserted into the world as a resource).
-    fn install(
-        self: Box<Self>,
-        builder: &mut StepSchedule,
-        world: &mut World,
-        needs: SceneNeeds,
-    ) -> KernelOutputs;
+    /// Inserts the law's resources and adds its monomorphised systems (the wall systems only
+    /// when the scene has walls); returns what they produce (also inserted into the world as a
+    /// resource).
+    fn install(self: Box<Self>, builder: &mut StepSchedule, world: &mut World) -> KernelOutputs;
 
     /// A probe evaluating the particle–particle kernel with its own history (tests and tools;
     /// not the hot path).
     fn pair_probe(&self) -> Box<dyn ContactProbe>;
 
-    /// A probe evaluating the particle–wall kernel with its own history.
-    fn wall_probe(&self) -> Box<dyn ContactProbe>;
+    /// A probe evaluating the kernel of wall `wall` (the scene's order of walls) with its own
+    /// history; `None` when there is no such wall.
+    fn wall_probe(&self, wall: usize) -> Option<Box<dyn ContactProbe>>;
 }
 
 /// Evaluates a law's kernel on one contact at a time, keeping that contact's history.
@@ -130,33 +137,42 @@ impl<K: PairKernel> ContactProbe for Probe<K> {
 }
 
 /// The kernels of a built law: what [`ContactLaw::build`] returns for a kernel type `K` and a
-/// rolling model `R` (see [`crate::rolling`]). [`LawBundle::boxed`] picks the frictionless and
+/// rolling model `R` (see [`crate::rolling`]). [`LawParts::boxed`] picks the frictionless and
 /// rolling-free variants a scene needs.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct LawBundle<K: PairKernel, R: RollingResistance = NoRolling> {
     /// Kernel of particle–particle contacts.
     pub pair: K,
-    /// Kernel of particle–wall contacts (wall: infinite radius and mass).
-    pub wall: K,
     /// Rolling resistance of particle–particle contacts.
     pub pair_rolling: R,
-    /// Rolling resistance of particle–wall contacts.
-    pub wall_rolling: R,
+    /// Kernel and rolling resistance of each wall material (walls: infinite radius and mass),
+    /// and the material of each wall.
+    pub walls: WallMaterials<(K, R)>,
 }
 
-/// What a law gives [`LawBundle::boxed`]: its full kernels, and its rolling model for pairs and
-/// walls (`None` for μr = 0).
+/// One kind of contact (particle–particle, or particle–wall of one wall material) as a law
+/// builds it: its full kernel and rolling model, and the coefficients that decide which parts
+/// [`LawParts::boxed`] installs.
 #[derive(Debug, Clone, Copy)]
+pub struct ContactParts<K, R> {
+    /// Kernel with friction.
+    pub kernel: K,
+    /// Rolling resistance (with its coefficient; installed only when some μr > 0).
+    pub rolling: R,
+    /// Sliding friction μ of these contacts, dimensionless.
+    pub sliding_friction: Real,
+    /// Rolling friction μr of these contacts, dimensionless.
+    pub rolling_friction: Real,
+}
+
+/// What a law gives [`LawParts::boxed`]: the parts of its particle–particle contacts and of
+/// each wall material.
+#[derive(Debug, Clone)]
 pub struct LawParts<K, R> {
-    /// Kernel of particle–particle contacts, with friction.
-    pub pair: K,
-    /// Kernel of particle–wall contacts, with friction.
-    pub wall: K,
-    /// Whether the kernels' sliding friction is nonzero for pairs or walls; `false` installs
-    /// the frictionless [`NormalOnly`] kernels of their normal parts.
-    pub friction: bool,
-    /// Rolling resistance of pairs and walls; `None` installs no rolling code.
-    pub rolling: Option<(R, R)>,
+    /// Particle–particle contacts.
+    pub pair: ContactParts<K, R>,
+    /// Particle–wall contacts, one entry per wall material.
+    pub walls: WallMaterials<ContactParts<K, R>>,
 }
 
 impl<K, R> LawParts<K, R>
@@ -164,36 +180,34 @@ where
     K: PairKernel + HasNormal,
     R: RollingResistance,
 {
-    /// The bundle the scene needs: the full kernels with friction, else [`NormalOnly`] of their
-    /// normal parts (no history, no tangential force); the rolling model when there is one,
-    /// else [`NoRolling`]. The one place where a law's parameters choose its systems.
+    /// The bundle the scene needs: the full kernels when some pair or wall has μ > 0, else
+    /// [`NormalOnly`] of their normal parts (no history, no tangential force); the rolling
+    /// models when some pair or wall has μr > 0, else [`NoRolling`]. The one place where a law's
+    /// parameters choose its systems.
     pub fn boxed(self) -> Box<dyn InstalledLaw> {
-        match (self.friction, self.rolling) {
-            (true, Some((pr, wr))) => Box::new(LawBundle {
-                pair: self.pair,
-                wall: self.wall,
-                pair_rolling: pr,
-                wall_rolling: wr,
-            }),
-            (true, None) => Box::new(LawBundle {
-                pair: self.pair,
-                wall: self.wall,
-                pair_rolling: NoRolling,
-                wall_rolling: NoRolling,
-            }),
-            (false, Some((pr, wr))) => Box::new(LawBundle {
-                pair: NormalOnly(self.pair.normal_part()),
-                wall: NormalOnly(self.wall.normal_part()),
-                pair_rolling: pr,
-                wall_rolling: wr,
-            }),
-            (false, None) => Box::new(LawBundle {
-                pair: NormalOnly(self.pair.normal_part()),
-                wall: NormalOnly(self.wall.normal_part()),
-                pair_rolling: NoRolling,
-                wall_rolling: NoRolling,
-            }),
+        let all = || std::iter::once(&self.pair).chain(self.walls.materials());
+        let friction = all().any(|p| p.sliding_friction > 0.0);
+        let rolling = all().any(|p| p.rolling_friction > 0.0);
+        let normal = |k: &K| NormalOnly(k.normal_part());
+        match (friction, rolling) {
+            (true, true) => self.bundle(|k| *k, |r| *r),
+            (true, false) => self.bundle(|k| *k, |_| NoRolling),
+            (false, true) => self.bundle(normal, |r| *r),
+            (false, false) => self.bundle(normal, |_| NoRolling),
         }
+    }
+
+    /// The bundle of the kernels `kernel` and the rolling models `rolling` make of the parts.
+    fn bundle<K2: PairKernel, R2: RollingResistance>(
+        &self,
+        kernel: impl Fn(&K) -> K2,
+        rolling: impl Fn(&R) -> R2,
+    ) -> Box<dyn InstalledLaw> {
+        Box::new(LawBundle {
+            pair: kernel(&self.pair.kernel),
+            pair_rolling: rolling(&self.pair.rolling),
+            walls: self.walls.map(|w| (kernel(&w.kernel), rolling(&w.rolling))),
+        })
     }
 }
 
@@ -206,19 +220,14 @@ pub trait HasNormal {
 }
 
 impl<K: PairKernel, R: RollingResistance> InstalledLaw for LawBundle<K, R> {
-    fn install(
-        self: Box<Self>,
-        builder: &mut StepSchedule,
-        world: &mut World,
-        needs: SceneNeeds,
-    ) -> KernelOutputs {
+    fn install(self: Box<Self>, builder: &mut StepSchedule, world: &mut World) -> KernelOutputs {
         let keeps_history = std::mem::size_of::<K::History>() > 0;
-        world.insert_resource(Kernels::<K, R> {
-            pair: self.pair,
-            wall: self.wall,
-            pair_rolling: self.pair_rolling,
-            wall_rolling: self.wall_rolling,
-        });
+        let LawBundle {
+            pair,
+            pair_rolling,
+            walls,
+        } = *self;
+        world.insert_resource(Kernels::<K, R> { pair, pair_rolling });
         world.insert_resource(PairLoads::default());
         world.insert_resource(PairHistory::<K>::default());
         register_state::<PairLoads>(world, "contact.pair_loads");
@@ -228,12 +237,24 @@ impl<K: PairKernel, R: RollingResistance> InstalledLaw for LawBundle<K, R> {
         }
         builder.add(StepSystems::Contact, compute_pair_forces::<K, R>);
         builder.add(StepSystems::Contact, gather_pair_loads::<K, R>);
-        if needs.walls > 0 {
+        if walls.walls() > 0 {
+            world.insert_resource(WallKernels::<K, R>(walls));
             world.insert_resource(WallHistory::<K>::default());
             if keeps_history {
                 register_state::<WallHistory<K>>(world, "contact.wall_history");
                 builder.add(StepSystems::Broadphase, permute_wall_history::<K>);
             }
+            register_state_check(world, "walls", |w| {
+                let (walls, materials) = (
+                    w.resource::<Walls>().walls.len(),
+                    w.resource::<WallKernels<K, R>>().0.walls(),
+                );
+                if walls == materials {
+                    Ok(())
+                } else {
+                    Err(format!("{walls} walls, the config has {materials}"))
+                }
+            });
             builder.add(StepSystems::Wall, compute_wall_forces::<K, R>);
         }
         let outputs = KernelOutputs {
@@ -252,10 +273,11 @@ impl<K: PairKernel, R: RollingResistance> InstalledLaw for LawBundle<K, R> {
         })
     }
 
-    fn wall_probe(&self) -> Box<dyn ContactProbe> {
-        Box::new(Probe {
-            kernel: self.wall,
+    fn wall_probe(&self, wall: usize) -> Option<Box<dyn ContactProbe>> {
+        let &(kernel, _) = self.walls.of(wall)?;
+        Some(Box::new(Probe {
+            kernel,
             history: K::History::default(),
-        })
+        }))
     }
 }

@@ -11,7 +11,9 @@
 //!
 //! [`LawBundle::install`] adds *monomorphised* systems for the kernel type to the step schedule
 //! ([`compute_pair_forces`], [`gather_pair_loads`], [`compute_wall_forces`], and the history
-//! carriers), so the per-contact loop calls the kernel directly, never through a vtable. A law
+//! carriers), so the per-contact loop calls the kernel directly, never through a vtable. Walls
+//! may have contact parameters of their own: the law builds one wall kernel per wall material
+//! ([`wall`]), picked per contact by the wall's material index. A law
 //! registers itself with [`inventory::submit!`] of a [`LawRegistration`], which drives
 //! `scree laws`, the "did you mean" message for a misspelt model, and the conformance tests that
 //! run for every registered law. See `docs/adding-a-contact-law.md`.
@@ -22,16 +24,18 @@ pub mod keys;
 mod law;
 pub mod rolling;
 mod systems;
+pub mod wall;
 
 #[doc(hidden)]
 pub use inventory as __inventory;
 pub use kernel::{ContactForce, ContactPoint, NormalForce, NormalOnly, PairKernel};
 pub use keys::{LawKey, check_keys, describe};
 pub use law::{
-    ContactLaw, ContactProbe, HasNormal, InstalledLaw, KernelOutputs, LawBundle, LawParts,
-    LawRegistration, SceneNeeds, registered_laws,
+    ContactLaw, ContactParts, ContactProbe, HasNormal, InstalledLaw, KernelOutputs, LawBundle,
+    LawParts, LawRegistration, registered_keys, registered_laws,
 };
 pub use rolling::{NoRolling, OwnSpinCap, RelativeSpin, RollingContact, RollingResistance};
+pub use wall::{WallMaterials, WallTable, check_wall_table};
 
 /// Registers a contact law, naming it once: the `model` name of its `[contact]` table (the
 /// typetag name), its one-line summary, its equations, its key table and a complete example

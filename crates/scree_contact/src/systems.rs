@@ -13,6 +13,7 @@ use scree_walls::Walls;
 
 use crate::kernel::{ContactPoint, PairKernel};
 use crate::rolling::{RollingContact, RollingResistance};
+use crate::wall::WallMaterials;
 
 /// Pair loops run as one task below this many pairs, else in tasks of [`PAIRS_PER_TASK`].
 const PARALLEL_PAIRS: usize = 16384;
@@ -23,18 +24,19 @@ const PARALLEL_PARTICLES: usize = 4096;
 /// Particles per rayon task of a parallel gather or wall loop.
 const PARTICLES_PER_TASK: usize = 1024;
 
-/// The kernels of the installed law and its rolling resistance.
+/// The particle–particle kernel of the installed law and its rolling resistance.
 #[derive(Resource, Debug, Clone, Copy)]
 pub struct Kernels<K: PairKernel, R: RollingResistance> {
     /// Kernel of particle–particle contacts.
     pub pair: K,
-    /// Kernel of particle–wall contacts.
-    pub wall: K,
     /// Rolling resistance of particle–particle contacts.
     pub pair_rolling: R,
-    /// Rolling resistance of particle–wall contacts.
-    pub wall_rolling: R,
 }
+
+/// The kernel and rolling resistance of each wall material, and the material of each wall
+/// (inserted only when the scene has walls).
+#[derive(Resource, Debug, Clone)]
+pub struct WallKernels<K: PairKernel, R: RollingResistance>(pub WallMaterials<(K, R)>);
 
 /// Contact history of every candidate pair, parallel to the [`NeighborList`]'s pairs.
 #[derive(Resource, Debug, Clone, serde::Serialize, serde::Deserialize)]
@@ -332,11 +334,12 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
         });
 }
 
-/// Adds the particle–wall contact forces to [`Loads`], in parallel over particles.
+/// Adds the particle–wall contact forces to [`Loads`], in parallel over particles, each contact
+/// with the kernel and rolling resistance of its wall's material.
 pub fn compute_wall_forces<K: PairKernel, R: RollingResistance>(
     particles: Res<Particles>,
     walls: Res<Walls>,
-    kernels: Res<Kernels<K, R>>,
+    kernels: Res<WallKernels<K, R>>,
     clock: Res<SimClock>,
     mut history: ResMut<WallHistory<K>>,
     mut loads: ResMut<Loads>,
@@ -344,7 +347,7 @@ pub fn compute_wall_forces<K: PairKernel, R: RollingResistance>(
     let nw = walls.walls.len();
     let n = particles.len();
     history.history.resize(n * nw, K::History::default());
-    let (kernel, rolling_model, dt) = (kernels.wall, kernels.wall_rolling, clock.dt);
+    let (materials, of_wall, dt) = (kernels.0.materials(), kernels.0.of_wall(), clock.dt);
     let p = &*particles;
     let walls = &walls.walls;
     let Loads { force, torque } = &mut *loads;
@@ -358,11 +361,12 @@ pub fn compute_wall_forces<K: PairKernel, R: RollingResistance>(
             let x = p.position[s].truncate();
             let r = p.position[s].w;
             let v = p.velocity[s];
-            for (wall, h) in walls.iter().zip(hist.iter_mut()) {
+            for ((wall, &m), h) in walls.iter().zip(of_wall).zip(hist.iter_mut()) {
                 let Some(c) = wall.contact(x, r) else {
                     *h = K::History::default();
                     continue;
                 };
+                let (kernel, rolling_model) = &materials[usize::from(m)];
                 // Contact point in the middle of the overlap, at R − δn/2 from the centre.
                 let lever = r - 0.5 * c.overlap;
                 let mut velocity = v.truncate() - wall.velocity_at(x - lever * c.normal);

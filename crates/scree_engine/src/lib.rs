@@ -14,7 +14,7 @@ pub use checkpoint::{CHECKPOINT_FILE, RunControl, checkpoint_config, read_checkp
 use bevy_ecs::prelude::*;
 use scree_broadphase::BroadphaseConfig;
 use scree_config::{SceneConfig, SceneSetup};
-use scree_contact::SceneNeeds;
+use scree_contact::{WallMaterials, registered_keys};
 use scree_core::{
     ConfigError, ConfigResult, Gravity, Loads, Particles, Real, ScheduleManifest, SetTimes,
     SimClock, StepSchedule, StepSystems, format_number, register_state, register_state_check,
@@ -90,10 +90,20 @@ impl Simulation {
             gravity,
             periodic,
         } = setup;
+        // The scene's own walls are named by name in messages, those of `[[walls]]` by index.
+        let mut keys: Vec<String> = walls
+            .iter()
+            .map(|w| format!("{}.contact", w.name))
+            .collect();
         for (k, w) in config.walls.iter().enumerate() {
             walls.push(w.clone().validated(&format!("walls[{k}]"))?);
+            keys.push(format!("walls[{k}].contact"));
         }
-        let law = config.contact.build()?;
+        let materials = WallMaterials::collect(
+            registered_keys(config.contact_model()),
+            keys.into_iter().zip(walls.iter().map(|w| &w.contact)),
+        )?;
+        let law = config.contact.build(&materials)?;
         let broadphase =
             BroadphaseConfig::resolve(&config.broadphase, periodic, particles.max_radius())?;
 
@@ -119,7 +129,7 @@ impl Simulation {
         register_state::<SampleInterval>(&mut world, "sample_interval");
 
         scree_broadphase::install(&mut schedule, &mut world, broadphase);
-        let outputs = law.install(&mut schedule, &mut world, SceneNeeds { walls: walls.len() });
+        let outputs = law.install(&mut schedule, &mut world);
         if walls.iter().any(|w| w.geometry_moves()) {
             schedule.add(StepSystems::Wall, advance_walls);
         }

@@ -106,6 +106,7 @@ impl Scene for ImpactScene {
                         normal: Vec3::Y,
                     },
                     motion: WallMotion::default(),
+                    contact: Default::default(),
                 });
             }
             ImpactTarget::Sphere => {

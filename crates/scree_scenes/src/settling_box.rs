@@ -129,6 +129,7 @@ impl Scene for SettlingBox {
                     name: format!("{name}_{side}"),
                     shape: WallShape::Plane { point, normal: n },
                     motion: WallMotion::default(),
+                    contact: Default::default(),
                 });
             }
         }

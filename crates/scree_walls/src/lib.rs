@@ -4,7 +4,8 @@
 //! [`WallMotion`]: a translation velocity and an angular velocity about an axis through a point.
 //! The contact stage asks a wall for the contact with a sphere ([`Wall::contact`]) and for the
 //! wall's velocity at the contact point ([`Wall::velocity_at`]), which enters the slip velocity
-//! and the tangential history. When some wall's motion changes its geometry (a translating plane,
+//! and the tangential history. A wall may carry its own contact parameters ([`Wall::contact`]),
+//! which the contact law merges over its `[contact.wall]` table. When some wall's motion changes its geometry (a translating plane,
 //! a plane tilting about an axis), the engine installs [`advance_walls`] in
 //! [`StepSystems::Wall`](scree_core::StepSystems); a drum spinning about its own axis, whose shell
 //! and end plates map onto themselves, needs none.
@@ -60,6 +61,11 @@ pub struct Wall {
     /// Motion; none by default.
     #[serde(default)]
     pub motion: WallMotion,
+    /// The wall's own contact parameters: keys of the law's `[contact.wall]` table, in its units,
+    /// merged over that table by the law (`scree_contact::WallMaterials`); empty (the default):
+    /// the `[contact.wall]` parameters. Config, not state: it never changes during a run.
+    #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
+    pub contact: toml::Table,
 }
 
 /// A `[[walls]]` table as written: the keys of every shape, read as a plain struct so that
@@ -76,6 +82,8 @@ struct WallTable {
     radius: Option<Real>,
     #[serde(default)]
     motion: WallMotion,
+    #[serde(default)]
+    contact: toml::Table,
 }
 
 /// The `shape` of a [`WallTable`].
@@ -116,6 +124,7 @@ impl TryFrom<WallTable> for Wall {
             name: t.name,
             shape,
             motion: t.motion,
+            contact: t.contact,
         })
     }
 }
@@ -278,6 +287,7 @@ mod tests {
                 angular_velocity: omega,
                 ..Default::default()
             },
+            contact: Default::default(),
         }
     }
 
@@ -315,6 +325,7 @@ mod tests {
                 velocity: Vec3::new(0.0, 0.5, 0.0),
                 ..Default::default()
             },
+            contact: Default::default(),
         };
         assert!(w.geometry_moves());
         for _ in 0..10 {
@@ -338,6 +349,7 @@ mod tests {
                 angular_velocity: Vec3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2),
                 ..Default::default()
             },
+            contact: Default::default(),
         };
         assert!(w.geometry_moves());
         for _ in 0..1000 {

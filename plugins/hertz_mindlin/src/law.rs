@@ -1,5 +1,7 @@
 use scree_contact::elastic::{effective_modulus, effective_shear_modulus, hertz_collision_time_of};
-use scree_contact::{InstalledLaw, LawKey, LawParts, RelativeSpin, check_keys};
+use scree_contact::{
+    ContactParts, InstalledLaw, LawKey, LawParts, RelativeSpin, WallMaterials, check_keys,
+};
 use scree_core::{ConfigResult, Real};
 use serde::{Deserialize, Serialize};
 
@@ -31,9 +33,12 @@ pub struct HertzMindlin {
     /// Damp the tangential spring too (default, as LIGGGHTS does).
     #[serde(default = "yes")]
     pub tangential_damping: bool,
-    /// Wall material and wall contact coefficients; the particles' own when absent.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub wall: Option<WallMaterial>,
+    /// `[contact.wall]`: the walls' material and the coefficients of particle–wall contacts
+    /// (`young_modulus`, Pa, `poisson_ratio`, `restitution`, `sliding_friction`,
+    /// `rolling_friction`), each the particles' where absent; a wall's own `contact` table
+    /// overrides it.
+    #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
+    pub wall: toml::Table,
 }
 
 fn yes() -> bool {
@@ -51,24 +56,21 @@ pub enum RestitutionMapping {
     Liggghts,
 }
 
-/// The walls' material and contact coefficients, `[contact.wall]`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// The parameters of one kind of contact: the particles' own for pairs, and for a wall
+/// material what [`WallMaterials::resolve`] reads (SI units, as the keys of `KEYS`).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct WallMaterial {
-    /// Young's modulus of the walls, Pa.
-    pub young_modulus: Real,
-    /// Poisson's ratio of the walls, dimensionless, −1 < σ ≤ 0.5.
-    pub poisson_ratio: Real,
-    /// Restitution of particle–wall contacts, dimensionless, 0 < e ≤ 1; the particles' when
-    /// absent.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub restitution: Option<Real>,
-    /// Sliding friction of particle–wall contacts, dimensionless; the particles' when absent.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub sliding_friction: Option<Real>,
-    /// Rolling friction of particle–wall contacts, dimensionless; the particles' when absent.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rolling_friction: Option<Real>,
+struct Material {
+    /// Young's modulus of the other body, Pa.
+    young_modulus: Real,
+    /// Poisson's ratio of the other body, dimensionless.
+    poisson_ratio: Real,
+    /// Normal restitution e, dimensionless.
+    restitution: Real,
+    /// μ, dimensionless.
+    sliding_friction: Real,
+    /// μr, dimensionless.
+    rolling_friction: Real,
 }
 
 /// The keys of the `[contact]` table, with their units and ranges: what validation checks and
@@ -164,27 +166,6 @@ tangential: F_t = −k_t·δs − d·√(m*·S_t)·v_t, k_t = S_t = 8G*√(R*δ)
 rolling:    T_i = −min(μr·R*·|F_n|, cap)·ω̂_r = −T_j, ω_r = (ω_i − ω_j) without its torsion";
 
 impl HertzMindlin {
-    /// The wall's Young's modulus (Pa), Poisson's ratio, restitution, sliding and rolling
-    /// friction, each the particles' where `[contact.wall]` does not give it.
-    fn wall_values(&self) -> (Real, Real, Real, Real, Real) {
-        match self.wall {
-            Some(w) => (
-                w.young_modulus,
-                w.poisson_ratio,
-                w.restitution.unwrap_or(self.restitution),
-                w.sliding_friction.unwrap_or(self.sliding_friction),
-                w.rolling_friction.unwrap_or(self.rolling_friction),
-            ),
-            None => (
-                self.young_modulus,
-                self.poisson_ratio,
-                self.restitution,
-                self.sliding_friction,
-                self.rolling_friction,
-            ),
-        }
-    }
-
     /// The damping constant d (dimensionless) of γ = d·√(S·m*) for restitution `e`, by the
     /// configured mapping (the exact one with the configured clamp).
     pub fn damping(&self, e: Real) -> Real {
@@ -215,6 +196,23 @@ impl HertzMindlin {
             tangential_damping: self.tangential_damping,
         }
     }
+
+    /// The parts of contacts with the parameters `m` and the damping constant `damping`.
+    fn parts(&self, m: &Material, damping: Real) -> ContactParts<HertzMindlinKernel, RelativeSpin> {
+        ContactParts {
+            kernel: self.kernel_against(
+                m.young_modulus,
+                m.poisson_ratio,
+                damping,
+                m.sliding_friction,
+            ),
+            rolling: RelativeSpin {
+                coefficient: m.rolling_friction,
+            },
+            sliding_friction: m.sliding_friction,
+            rolling_friction: m.rolling_friction,
+        }
+    }
 }
 
 scree_contact::register_law! {
@@ -230,11 +228,11 @@ scree_contact::register_law! {
     }
 
     fn sliding_friction(&self) -> Real {
-        self.sliding_friction.max(self.wall_values().3)
+        self.sliding_friction
     }
 
     fn rolling_friction(&self) -> Real {
-        self.rolling_friction.max(self.wall_values().4)
+        self.rolling_friction
     }
 
     fn collision_time(&self, effective_mass: Real, effective_radius: Real, speed: Real) -> Real {
@@ -251,28 +249,26 @@ scree_contact::register_law! {
         Some((self.young_modulus, self.poisson_ratio))
     }
 
-    fn build(&self) -> ConfigResult<Box<dyn InstalledLaw>> {
-        let (young, poisson, e_wall, mu_wall, mu_r_wall) = self.wall_values();
-        let d_pair = self.damping(self.restitution);
-        let d_wall = if e_wall == self.restitution {
-            d_pair
-        } else {
-            self.damping(e_wall)
+    fn build(&self, walls: &WallMaterials) -> ConfigResult<Box<dyn InstalledLaw>> {
+        let pair = Material {
+            young_modulus: self.young_modulus,
+            poisson_ratio: self.poisson_ratio,
+            restitution: self.restitution,
+            sliding_friction: self.sliding_friction,
+            rolling_friction: self.rolling_friction,
         };
-        let pair = self.kernel_against(
-            self.young_modulus,
-            self.poisson_ratio,
-            d_pair,
-            self.sliding_friction,
-        );
-        let wall = self.kernel_against(young, poisson, d_wall, mu_wall);
-        let rolling = |coefficient| RelativeSpin { coefficient };
+        let d_pair = self.damping(self.restitution);
+        let walls = walls.resolve(self, KEYS)?.map(|m: &Material| {
+            let d = if m.restitution == self.restitution {
+                d_pair
+            } else {
+                self.damping(m.restitution)
+            };
+            self.parts(m, d)
+        });
         Ok(LawParts {
-            pair,
-            wall,
-            friction: self.sliding_friction() > 0.0,
-            rolling: (self.rolling_friction > 0.0 || mu_r_wall > 0.0)
-                .then(|| (rolling(self.rolling_friction), rolling(mu_r_wall))),
+            pair: self.parts(&pair, d_pair),
+            walls,
         }
         .boxed())
     }
@@ -356,7 +352,17 @@ mod tests {
     #[test]
     fn wall_values_default_to_the_particles() {
         let l = law("[wall]\nyoung_modulus = 1e9\npoisson_ratio = 0.3\nsliding_friction = 0.0\n");
-        assert_eq!(l.wall_values(), (1e9, 0.3, 0.9, 0.0, 0.01));
+        let m: WallMaterials<Material> = WallMaterials::plain(1).resolve(&l, KEYS).unwrap();
+        assert_eq!(
+            m.materials(),
+            &[Material {
+                young_modulus: 1e9,
+                poisson_ratio: 0.3,
+                restitution: 0.9,
+                sliding_friction: 0.0,
+                rolling_friction: 0.01,
+            }]
+        );
         assert_eq!(l.sliding_friction(), 0.3);
     }
 

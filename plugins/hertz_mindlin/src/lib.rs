@@ -36,8 +36,9 @@
 //! viscous pull outlasts the spring as δ → 0): d = 1 still gives e = 0.128, d = 3 gives e = 0.
 //!
 //! **Walls** are bodies of infinite radius and mass of the particles' material and
-//! coefficients unless `[contact.wall]` gives `young_modulus` and `poisson_ratio` and, each
-//! optional, `restitution`, `sliding_friction` and `rolling_friction`.
+//! coefficients, except those `[contact.wall]` or the wall's own `contact` table gives, each
+//! optional: `young_modulus` and `poisson_ratio` of the wall's material, and `restitution`,
+//! `sliding_friction` and `rolling_friction` of particle–wall contacts.
 //!
 //! **Rolling friction.** LIGGGHTS' `rolling_friction cdt` is a constant directional torque
 //! μr·R*·|F_n| opposing the relative spin ω_i − ω_j (torsion about n̂ removed), equal and
@@ -67,4 +68,4 @@ mod law;
 pub mod restitution;
 
 pub use kernel::{HertzMindlinKernel, HertzNormalKernel, TangentialDisplacement};
-pub use law::{HertzMindlin, RestitutionMapping, WallMaterial};
+pub use law::{HertzMindlin, RestitutionMapping};

@@ -10,7 +10,9 @@
 //!   current tangent plane every step and forgotten when the contact opens;
 //! - rolling friction: the torque −μr·R_i·|F_n|·ω̂_i shared with the other laws.
 //!
-//! Walls use the same constants with m* = m_i.
+//! Walls use the same constants with m* = m_i, except those `[contact.wall]` or the wall's own
+//! `contact` table gives: `normal_stiffness`, `tangential_stiffness` (the particles' if given,
+//! else 2/7 of the wall's k_n), `restitution`, `sliding_friction` and `rolling_friction`.
 //!
 //! ```
 //! use scree_law_linear_spring_dashpot::LinearSpringDashpot;

@@ -1,5 +1,7 @@
 use scree_contact::elastic::{effective_modulus, effective_shear_modulus, hertz_collision_time_of};
-use scree_contact::{InstalledLaw, LawKey, LawParts, OwnSpinCap, check_keys};
+use scree_contact::{
+    ContactParts, InstalledLaw, LawKey, LawParts, OwnSpinCap, WallMaterials, check_keys,
+};
 use scree_core::{ConfigResult, Real, format_number};
 use serde::{Deserialize, Serialize};
 
@@ -22,23 +24,32 @@ pub struct ZhouHertzMindlin {
     /// Clamp the normal force at zero (default); `false` follows eq. (3) literally.
     #[serde(default = "yes")]
     pub clamp_normal_force: bool,
-    /// Wall material; the particles' own when absent.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub wall: Option<WallMaterial>,
+    /// `[contact.wall]`: the parameters of particle–wall contacts (`young_modulus`, Pa,
+    /// `poisson_ratio`, `sliding_friction`, `rolling_friction`, `normal_damping`, s), each the
+    /// particles' where absent; a wall's own `contact` table overrides it.
+    #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
+    pub wall: toml::Table,
 }
 
 fn yes() -> bool {
     true
 }
 
-/// Elastic constants of the walls, `[contact.wall]`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// The parameters of one kind of contact: the particles' own for pairs, and for a wall
+/// material what [`WallMaterials::resolve`] reads (SI units, as the keys of `KEYS`).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct WallMaterial {
-    /// Young's modulus of the walls, Pa.
-    pub young_modulus: Real,
-    /// Poisson's ratio of the walls, dimensionless.
-    pub poisson_ratio: Real,
+struct Material {
+    /// Young's modulus of the other body, Pa.
+    young_modulus: Real,
+    /// Poisson's ratio of the other body, dimensionless.
+    poisson_ratio: Real,
+    /// μ, dimensionless.
+    sliding_friction: Real,
+    /// μr, dimensionless.
+    rolling_friction: Real,
+    /// η_n, s.
+    normal_damping: Real,
 }
 
 /// The keys of the `[contact]` table, with their units and ranges: what validation checks and
@@ -90,6 +101,24 @@ pub const KEYS: &[LawKey] = &[
         "particles'",
         "Poisson's ratio of the walls",
     ),
+    LawKey::non_negative(
+        "wall.sliding_friction",
+        "dimensionless",
+        "particles'",
+        "μ of particle–wall contacts",
+    ),
+    LawKey::non_negative(
+        "wall.rolling_friction",
+        "dimensionless",
+        "particles'",
+        "μr of particle–wall contacts",
+    ),
+    LawKey::non_negative(
+        "wall.normal_damping",
+        "s",
+        "particles'",
+        "η_n of particle–wall contacts",
+    ),
 ];
 
 /// The law's equations, for `scree laws --describe`.
@@ -99,7 +128,8 @@ normal (eq. 3):   F_n = [(2/3)·E·√R̄·δn^{3/2} − η_n·E·√R̄·√δn
 tangential (4–5): F_s = −μ|F_n|·[1 − (1 − min(|δs|, δs,max)/δs,max)^{3/2}]·δ̂s,
                   δs,max = μ·(2−σ)/(2(1−σ))·δn
 rolling (eq. 2):  −μr·R_i·|F_n|·ω̂_i on each sphere of a contact, capped so it never reverses a spin
-walls: R̄ = R_i, m* = m_i; E → 2E*, (2−σ)/(2(1−σ)) → E*/(4G*) for another wall material";
+walls: R̄ = R_i, m* = m_i; E → 2E*, (2−σ)/(2(1−σ)) → E*/(4G*) for another wall material;
+       μ, μr, η_n of [contact.wall] or of the wall's own contact table";
 
 /// The warning for a Poisson's ratio above the isotropic-elastic bound of 0.5.
 fn poisson_warning(key: &str, poisson: Real) -> Option<String> {
@@ -112,19 +142,37 @@ fn poisson_warning(key: &str, poisson: Real) -> Option<String> {
 }
 
 impl ZhouHertzMindlin {
-    /// Kernel against a body of material (`young`, `poisson`): Zhou's E = 2E* and E*/(4G*).
-    fn kernel_against(&self, young: Real, poisson: Real) -> ZhouKernel {
+    /// Kernel against a body of material (`young`, `poisson`) with normal damping `damping`
+    /// (s) and sliding friction `mu`: Zhou's E = 2E* and E*/(4G*).
+    fn kernel_against(&self, young: Real, poisson: Real, damping: Real, mu: Real) -> ZhouKernel {
         let (y1, s1) = (self.young_modulus, self.poisson_ratio);
         let e_star = effective_modulus(y1, s1, young, poisson);
         let g_star = effective_shear_modulus(y1, s1, young, poisson);
         ZhouKernel {
             normal: ZhouNormalKernel {
                 modulus: 2.0 * e_star,
-                normal_damping: self.normal_damping,
+                normal_damping: damping,
                 clamp: self.clamp_normal_force,
             },
-            sliding_friction: self.sliding_friction,
+            sliding_friction: mu,
             slip_ratio: e_star / (4.0 * g_star),
+        }
+    }
+
+    /// The parts of contacts with the parameters `m`.
+    fn parts(&self, m: &Material) -> ContactParts<ZhouKernel, OwnSpinCap> {
+        ContactParts {
+            kernel: self.kernel_against(
+                m.young_modulus,
+                m.poisson_ratio,
+                m.normal_damping,
+                m.sliding_friction,
+            ),
+            rolling: OwnSpinCap {
+                coefficient: m.rolling_friction,
+            },
+            sliding_friction: m.sliding_friction,
+            rolling_friction: m.rolling_friction,
         }
     }
 }
@@ -141,7 +189,9 @@ scree_contact::register_law! {
         Ok([
             poisson_warning("contact.poisson_ratio", self.poisson_ratio),
             self.wall
-                .and_then(|w| poisson_warning("contact.wall.poisson_ratio", w.poisson_ratio)),
+                .get("poisson_ratio")
+                .and_then(toml::Value::as_float)
+                .and_then(|p| poisson_warning("contact.wall.poisson_ratio", p)),
         ]
         .into_iter()
         .flatten()
@@ -170,19 +220,17 @@ scree_contact::register_law! {
         Some((self.young_modulus, self.poisson_ratio))
     }
 
-    fn build(&self) -> ConfigResult<Box<dyn InstalledLaw>> {
-        let pair = self.kernel_against(self.young_modulus, self.poisson_ratio);
-        let wall = self.wall.map_or(pair, |w| {
-            self.kernel_against(w.young_modulus, w.poisson_ratio)
-        });
-        let rolling = OwnSpinCap {
-            coefficient: self.rolling_friction,
+    fn build(&self, walls: &WallMaterials) -> ConfigResult<Box<dyn InstalledLaw>> {
+        let pair = Material {
+            young_modulus: self.young_modulus,
+            poisson_ratio: self.poisson_ratio,
+            sliding_friction: self.sliding_friction,
+            rolling_friction: self.rolling_friction,
+            normal_damping: self.normal_damping,
         };
         Ok(LawParts {
-            pair,
-            wall,
-            friction: self.sliding_friction > 0.0,
-            rolling: (self.rolling_friction > 0.0).then_some((rolling, rolling)),
+            pair: self.parts(&pair),
+            walls: walls.resolve(self, KEYS)?.map(|m| self.parts(m)),
         }
         .boxed())
     }
@@ -208,7 +256,7 @@ mod tests {
     #[test]
     fn identical_materials_reduce_to_zhou() {
         let l = law(0.3);
-        let k = l.kernel_against(l.young_modulus, l.poisson_ratio);
+        let k = l.kernel_against(l.young_modulus, l.poisson_ratio, 0.0, 0.5);
         let e = 1.0e7 / (1.0 - 0.09);
         assert!((k.normal.modulus - e).abs() < 1e-9 * e);
         assert!((k.slip_ratio - 1.7 / 1.4).abs() < 1e-12);
@@ -233,7 +281,7 @@ mod tests {
                     poisson_ratio: s,
                     ..law(0.3)
                 };
-                let k = l.kernel_against(yw, sw);
+                let k = l.kernel_against(yw, sw, 1e-6, 0.5);
                 let e_star = 1.0 / (1.0 / plane(y, s) + 1.0 / plane(yw, sw));
                 let g_star = 1.0 / ((2.0 - s) / shear(y, s) + (2.0 - sw) / shear(yw, sw));
                 assert_eq!(k.normal.modulus.to_bits(), (2.0 * e_star).to_bits());

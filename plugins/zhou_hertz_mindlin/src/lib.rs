@@ -19,8 +19,10 @@
 //! Schwager–Pöschel restitution theory; the tangential history is kept until separation); `clamp_normal_force = false` follows eq. (3) literally. At the paper's η_n = 1e-6 s
 //! the two differ in restitution by about 1e-5.
 //!
-//! **Walls** are bodies of infinite radius and mass (R̄ = R_i, m* = m_i) of the particles'
-//! material unless `[contact.wall]` gives `young_modulus` and `poisson_ratio`; for dissimilar
+//! **Walls** are bodies of infinite radius and mass (R̄ = R_i, m* = m_i) with the particles'
+//! parameters, except those `[contact.wall]` or the wall's own `contact` table gives:
+//! `young_modulus` and `poisson_ratio` of the wall's material, and `sliding_friction`,
+//! `rolling_friction` and `normal_damping` of particle–wall contacts. For dissimilar
 //! materials E is replaced by 2E* with 1/E* = (1−σ₁²)/Y₁ + (1−σ₂²)/Y₂, and (2−σ)/(2(1−σ)) by
 //! E*/(4G*) with 1/G* = (2−σ₁)/G₁ + (2−σ₂)/G₂ (Mindlin 1949), which reduce to the above for
 //! identical materials.
@@ -44,4 +46,4 @@ mod kernel;
 mod law;
 
 pub use kernel::{TangentialDisplacement, ZhouKernel, ZhouNormalKernel};
-pub use law::{WallMaterial, ZhouHertzMindlin};
+pub use law::ZhouHertzMindlin;

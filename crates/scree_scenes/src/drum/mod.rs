@@ -141,6 +141,7 @@ impl DrumScene {
                 radius: self.radius(),
             },
             motion: still,
+            contact: Default::default(),
         }];
         if self.axial == AxialEnds::Walls {
             let h = 0.5 * self.length;
@@ -151,6 +152,7 @@ impl DrumScene {
                     normal: Vec3::Z,
                 },
                 motion: still,
+                contact: Default::default(),
             });
             walls.push(Wall {
                 name: "end_front".into(),
@@ -159,6 +161,7 @@ impl DrumScene {
                     normal: -Vec3::Z,
                 },
                 motion: still,
+                contact: Default::default(),
             });
         }
         walls
