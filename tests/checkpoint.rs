@@ -1,8 +1,9 @@
 //! Checkpoints are exact: N steps, a checkpoint through its file format, a resumed simulation
 //! and N more steps give the same state, bit for bit, as 2N steps straight, for the small drum
-//! with friction (tangential history), rolling friction, a turning shell and end plates, on 1 and
-//! 2 threads, also when the checkpoint is taken on the step just before a re-sort of the particle
-//! storage (whose slot order fixes the summation order from then on).
+//! with friction (tangential history), rolling friction, a turning shell and end plates (and, on
+//! the back plate, a second plate of its own contact material), on 1 and 2 threads,
+//! also when the checkpoint is taken on the step just before a re-sort of the particle storage
+//! (whose slot order fixes the summation order from then on).
 //!
 //! "The same state" is every part the schedule registered — particles, loads, clock, walls,
 //! neighbour list with its reference positions and counters, pair and wall contact histories,
@@ -18,10 +19,13 @@ use scree_scenes::drum::run::DrumSampler;
 use scree_tests::{config_file, scene, touching_pairs};
 
 /// The small drum, re-sorting every 2 rebuilds so that re-sorts happen within a few hundred
-/// steps.
+/// steps, with a second back plate of a more frictional wall material on the first (spheres at
+/// the back touch both: two wall materials, each with its contact history).
 fn config() -> SceneConfig {
+    let plate = "\n[[walls]]\nname = \"grip\"\nshape = \"plane\"\npoint = [0.0, 0.0, -0.008]\n\
+                 normal = [0.0, 0.0, 1.0]\ncontact = { sliding_friction = 0.8, rolling_friction = 0.01 }\n";
     scene(
-        &config_file("drum/small.toml"),
+        &(config_file("drum/small.toml") + plate),
         &["broadphase.sort_every=2"],
     )
 }
@@ -62,9 +66,9 @@ fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
         .install(f)
 }
 
-/// Touching particle pairs and particles touching the shell, so that the test is known to
-/// carry contact history across the checkpoint.
-fn contacts(sim: &Simulation, config: &SceneConfig) -> (usize, usize) {
+/// Touching particle pairs, particles touching the shell and particles touching the back
+/// plates, so that the test is known to carry contact history across the checkpoint.
+fn contacts(sim: &Simulation, config: &SceneConfig) -> (usize, usize, usize) {
     let p = sim.particles();
     let list = sim.world.resource::<NeighborList>();
     let pairs = touching_pairs(p, list);
@@ -79,7 +83,8 @@ fn contacts(sim: &Simulation, config: &SceneConfig) -> (usize, usize) {
         .iter()
         .filter(|x| x.x.hypot(x.y) + x.w > r)
         .count();
-    (pairs, shell)
+    let back = p.position.iter().filter(|x| x.z - x.w < -0.008).count();
+    (pairs, shell, back)
 }
 
 /// The steps (1-based) on which the storage was re-sorted, within `steps` steps from the start.
@@ -109,10 +114,10 @@ fn split_and_straight(
     straight.run(first + second);
     let mut before = turning_drum(config);
     before.run(first);
-    let (pairs, shell) = contacts(&before, config);
+    let (pairs, shell, back) = contacts(&before, config);
     assert!(
-        pairs > 100 && shell > 10,
-        "few contacts at the checkpoint: {pairs} pairs, {shell} at the shell"
+        pairs > 100 && shell > 10 && back > 5,
+        "few contacts at the checkpoint: {pairs} pairs, {shell} at the shell, {back} at the back"
     );
     let series = before.world.resource::<DrumSampler>().series.len();
     assert!(

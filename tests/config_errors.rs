@@ -1,8 +1,10 @@
 //! Config errors tell the user what to change (scree_config's contract): an unknown contact model
 //! lists the registered ones and suggests the closest; an out-of-range value names the key, the
 //! value, the allowed range and the unit; an unknown key is rejected by name, in every table;
-//! `--set` overrides are checked exactly like the file; and a periodic axis shorter than twice the
-//! pair cut-off names the key of its length and the shortest length allowed.
+//! `--set` overrides are checked exactly like the file; a periodic axis shorter than twice the
+//! pair cut-off names the key of its length and the shortest length allowed; and the keys of
+//! `[contact.wall]` and of a wall's own `contact` table are checked by their full path
+//! (`walls[0].contact.sliding_friction`), where they are written.
 
 use scree_config::SceneConfig;
 use scree_core::{ConfigError, Location, Real, format_number};
@@ -415,5 +417,75 @@ fn a_scene_beyond_the_memory_is_refused_before_anything_is_allocated() {
     assert!(
         text.starts_with("scene.particles: 1e9 particles need about 7000 GB"),
         "{text}"
+    );
+}
+
+#[test]
+fn wall_contact_keys_are_checked_by_their_full_path_where_they_are_written() {
+    let plate = |contact: &str| {
+        format!(
+            "{}\n[[walls]]\nname = \"plate\"\nshape = \"plane\"\npoint = [0.0, -0.01, 0.0]\n\
+             normal = [0.0, 1.0, 0.0]\ncontact = {{ {contact} }}\n",
+            base()
+        )
+    };
+    let located = |e: &ConfigError, text: &str, value: &str| {
+        let (line, column) = position(text, value);
+        assert!(
+            matches!(e, ConfigError::Located { at: Location::File { line: l, column: c }, .. }
+                if (*l, *c) == (line, column)),
+            "{e} (want line {line}, column {column})"
+        );
+    };
+    // Out of range in a wall's own table, in [contact.wall], and from --set.
+    let text = plate("sliding_friction = -0.5");
+    let e = error(&text, &[]);
+    assert_out_of_range(
+        &e,
+        "walls[0].contact.sliding_friction",
+        -0.5,
+        "value ≥ 0",
+        "dimensionless",
+    );
+    located(&e, &text, "-0.5");
+    let text = base() + "\n[contact.wall]\nnormal_damping = -1e-6\n";
+    let e = error(&text, &[]);
+    assert_out_of_range(&e, "contact.wall.normal_damping", -1e-6, "value ≥ 0", "s");
+    located(&e, &text, "-1e-6");
+    // zhou_hertz_mindlin has no restitution key, at the walls either.
+    let e = error(&base(), &["contact.wall.restitution=0.5"]);
+    assert!(
+        matches!(e.inner(), ConfigError::Invalid { key, message }
+            if key == "contact.wall.restitution" && message.starts_with("unknown wall key")),
+        "{e}"
+    );
+    let e = error(&linear(), &["contact.wall.restitution=1.5"]);
+    assert_out_of_range(
+        &e,
+        "contact.wall.restitution",
+        1.5,
+        "0 < value ≤ 1",
+        "dimensionless",
+    );
+    assert!(
+        e.to_string()
+            .contains("from --set contact.wall.restitution=1.5"),
+        "{e}"
+    );
+    // An unknown key, with the closest wall key; a value that is not a number.
+    let text = plate("sliding_frction = 0.55");
+    let e = error(&text, &[]);
+    assert!(
+        matches!(e.inner(), ConfigError::Invalid { key, message }
+            if key == "walls[0].contact.sliding_frction"
+                && message.contains("did you mean `sliding_friction`?")),
+        "{e}"
+    );
+    located(&e, &text, "0.55");
+    let e = error(&plate("sliding_friction = \"high\""), &[]);
+    assert!(
+        matches!(e.inner(), ConfigError::Invalid { key, message }
+            if key == "walls[0].contact.sliding_friction" && message.starts_with("must be a number")),
+        "{e}"
     );
 }

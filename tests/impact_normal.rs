@@ -10,7 +10,10 @@
 //!   Müller & Pöschel (2011) [3/6] Padé approximant (`pade_3_6`) to 0.5 %, at four speeds, for
 //!   the paper's weak damping (η_n = 1e-6 s, e ≈ 0.98) and a strong damping (β chosen so that the
 //!   Padé gives e = 0.5 at 1 m/s); and with `clamp_normal_force = false` against the unclamped
-//!   ODE (whose e differs from the clamped one by far more than the tolerance).
+//!   ODE (whose e differs from the clamped one by far more than the tolerance); and for a wall of
+//!   its own material and damping (`[contact.wall]` `young_modulus`, `poisson_ratio`,
+//!   `normal_damping`, with the particles' weak damping left to pairs) against the ODE of the
+//!   wall's E* and η_n.
 //! - The scene files of `configs/impact/` reproduce the Hertz numbers stated in their headers.
 //! - The `linear_spring_dashpot` law against the damped harmonic oscillator (restitution,
 //!   contact duration, maximum overlap) to 0.5 %, sphere–wall and sphere–sphere.
@@ -287,6 +290,40 @@ fn unclamped_strong_damping_matches_unclamped_ode() {
             case.name
         );
     }
+}
+
+/// A base sphere on a wall of its own material (Y = 1e9 Pa, σ = 0.3) and its own damping: the
+/// strong η_n that gives e = 0.5 at 1 m/s for that E*, while pairs keep the paper's 1e-6 s. The
+/// restitution follows the ODE of the wall's E* and η_n, not the particles'.
+#[test]
+fn a_wall_of_its_own_material_and_damping_rebounds_as_its_ode() {
+    let (young, poisson) = (1.0e9, 0.3);
+    let h = HertzImpact {
+        effective_modulus: effective_modulus(BASE.young, BASE.poisson, young, poisson),
+        ..HertzImpact::particle_wall_same(BASE.young, BASE.poisson, BASE_RADIUS, BASE.density)
+    };
+    let b = bisect(0.01, 5.0, |b| pade_3_6(b, 1.0) - 0.5);
+    let eta = b / (1.5 * h.alpha().powf(0.4));
+    let contact = zhou_contact(BASE, 0.5, 0.002, 1e-6)
+        + &format!(
+            "[contact.wall]\nyoung_modulus = {young:e}\npoisson_ratio = {poisson:e}\n\
+             normal_damping = {eta:e}\n"
+        );
+    let mut worst = 0.0 as Real;
+    for v in DAMPED_SPEEDS {
+        let mut spec = ImpactSpec::normal(Target::Wall, BASE, BASE_RADIUS, v, contact.clone());
+        spec.dt = Some(h.contact_time(v) / STEPS_PER_CONTACT);
+        let e = spec.run().restitution_normal;
+        let ode = restitution_ode(h.stiffness(), h.effective_mass, eta, v, true).restitution;
+        worst = worst.max(rel(e, ode));
+        assert!(
+            rel(e, ode) < TOL,
+            "{v} m/s: e = {e} vs the wall's ODE {ode}"
+        );
+    }
+    println!(
+        "base sphere on a wall of its own material, η_n = {eta:.3e} s: worst deviation from its ODE {worst:.2e}"
+    );
 }
 
 /// A scene file, its overrides, the Hertz reference, the speed (m/s), the header's δmax (m),

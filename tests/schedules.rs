@@ -11,6 +11,9 @@
 //!   contact, gather and wall systems with `NoRolling` and `integrate_rotation<false>` (or none),
 //!   and what is integrated follows from what the installed kernels produce; a scene
 //!   without walls has no `compute_wall_forces`; `advance_walls` only when a wall's surface moves.
+//! - Walls count as much as pairs: friction or rolling friction of one wall's own `contact` table
+//!   installs the friction kernels or the rolling model for the whole scene, while
+//!   `[contact.wall]` values of a scene without walls install nothing.
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -229,6 +232,51 @@ fn scenes_without_walls_have_no_wall_system() {
     let s = systems(&box_, &["scene.particles=100"]);
     assert!(has(&s, StepSystems::Wall, "compute_wall_forces<"));
     assert!(!has(&s, StepSystems::Wall, "advance_walls"));
+}
+
+#[test]
+fn a_wall_of_its_own_friction_or_rolling_installs_them() {
+    let pair = config_file("impact/base_pair.toml");
+    let with_plate = |contact: &str| {
+        format!(
+            "{pair}\n[[walls]]\nname = \"plate\"\nshape = \"plane\"\npoint = [0.0, -0.01, 0.0]\n\
+             normal = [0.0, 1.0, 0.0]\ncontact = {{ {contact} }}\n"
+        )
+    };
+    let still = [
+        "contact.sliding_friction=0.0",
+        "contact.rolling_friction=0.0",
+    ];
+    let cases = [
+        (with_plate(""), "NormalOnly<ZhouNormalKernel>, NoRolling"),
+        (
+            with_plate("sliding_friction = 0.8"),
+            "ZhouKernel, NoRolling",
+        ),
+        (
+            with_plate("rolling_friction = 0.01"),
+            "NormalOnly<ZhouNormalKernel>, OwnSpinCap",
+        ),
+        // [contact.wall] without walls: pairs alone decide.
+        (
+            format!("{pair}\n[contact.wall]\nsliding_friction = 0.8\nrolling_friction = 0.01\n"),
+            "NormalOnly<ZhouNormalKernel>, NoRolling",
+        ),
+    ];
+    for (text, parts) in cases {
+        let s = systems(&text, &still);
+        let n = names(&s);
+        assert!(
+            has(
+                &s,
+                StepSystems::Contact,
+                &format!("compute_pair_forces<{parts}>")
+            ),
+            "{parts}: {n:?}"
+        );
+        let history = n.iter().any(|n| n.contains("history"));
+        assert_eq!(history, parts.starts_with("ZhouKernel"), "{n:?}");
+    }
 }
 
 #[test]

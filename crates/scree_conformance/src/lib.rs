@@ -26,13 +26,19 @@
 //!   angular momentum is conserved;
 //! - i↔j symmetry: the same pair with the ids swapped feels the same forces, sphere by sphere;
 //! - the Coulomb bound |F_t| ≤ μ|F_n|(1 + 1e-12) at every step of oblique impacts with spin;
-//! - no energy created: KE after ≤ KE before (1 + 1e-12) over those impacts.
+//! - no energy created: KE after ≤ KE before (1 + 1e-12) over those impacts;
+//! - walls with contact parameters of their own ([`walls`]): the wall keys of its key table, how
+//!   a wall's own `contact` table merges and what it installs, and three walls against theory
+//!   (an impact at the wall's own restitution, gross sliding at its own μ_w, and a sphere set
+//!   down on a wall moving at V that rolls off at 2V/7).
 //!
 //! It also gives the helpers its checks are made of (impact scenes, particle state by id, the
 //! loads of one particle), for tests of a law's physics.
 
 // The impact scene kind registers through inventory: name its crate so it is linked.
 use scree_scenes as _;
+
+pub mod walls;
 
 use scree_config::{SceneConfig, SceneSetup};
 use scree_contact::{
@@ -45,6 +51,7 @@ use scree_testkit::chung_ooi::{
     Material, sliding_rebound_spin, sliding_tangential_velocity_change,
 };
 use scree_testkit::hertz::HertzImpact;
+use scree_walls::{Wall, WallMotion, WallShape};
 
 /// Runs every check on the registered law `name`; panics naming the law and the property when
 /// one fails, or when no law of that name is registered (with the registered names).
@@ -67,20 +74,25 @@ pub fn check_registration(reg: &LawRegistration) {
     zero_force_at_zero_overlap_small_repulsion_at_tiny_overlap(&case);
     oblique_spinning_impacts_respect_coulomb_newton_and_energy(&case);
     swapping_the_ids_of_a_pair_mirrors_the_forces(&case);
+    walls::check(reg, &case);
 }
 
 /// Sphere radius (m) and density (kg/m³) of the conformance scenes.
 const R: Real = 1.5e-3;
 const RHO: Real = 2500.0;
 
+/// Mass of a conformance sphere of radius `r` (m), kg.
 fn mass(r: Real) -> Real {
     RHO * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)
 }
 
 /// A registered law with the impact speed at which its pair collisions reach δ ≈ 2 % of R.
 struct LawCase {
+    /// The law's name.
     name: &'static str,
+    /// Its example `[contact]` table.
     example: &'static str,
+    /// Impact speed, m/s.
     speed: Real,
 }
 
@@ -272,21 +284,32 @@ fn two(x: [Vec3; 2], v: [Vec3; 2], w: [Vec3; 2], r: [Real; 2]) -> SceneSetup {
 
 /// One sphere `p` and the plane y = 0 (normal +y), without gravity.
 pub fn with_floor(p: ParticleInit) -> SceneSetup {
+    with_walls(p, vec![floor(WallMotion::default(), toml::Table::new())])
+}
+
+/// One sphere `p` and the walls `walls`, without gravity.
+pub fn with_walls(p: ParticleInit, walls: Vec<Wall>) -> SceneSetup {
     let mut particles = Particles::default();
     particles.push(p);
     SceneSetup {
         particles,
-        walls: vec![scree_walls::Wall {
-            name: "floor".into(),
-            shape: scree_walls::WallShape::Plane {
-                point: Vec3::ZERO,
-                normal: Vec3::Y,
-            },
-            motion: Default::default(),
-            contact: Default::default(),
-        }],
+        walls,
         gravity: Vec3::ZERO,
         periodic: Default::default(),
+    }
+}
+
+/// The plane y = 0 (normal +y) named `floor`, moving with `motion`, with the contact table of
+/// its own `contact` (keys of the law's `[contact.wall]`; empty: that table's parameters).
+pub fn floor(motion: WallMotion, contact: toml::Table) -> Wall {
+    Wall {
+        name: "floor".into(),
+        shape: WallShape::Plane {
+            point: Vec3::ZERO,
+            normal: Vec3::Y,
+        },
+        motion,
+        contact,
     }
 }
 
@@ -299,6 +322,13 @@ struct Audit {
     ke: (Real, Real),
     /// Steps in contact.
     touching: usize,
+    /// Largest overlap, m.
+    max_overlap: Real,
+    /// Σ(μ|F_n| − |F_t|)·Δt over the contact, N·s: the tangential impulse short of gross
+    /// sliding throughout.
+    sliding_deficit: Real,
+    /// Σ max(−F_n, 0)·Δt over the contact, N·s: the impulse of an attractive normal force.
+    attraction: Real,
 }
 
 /// Steps `sim` through its contact, checking at every step the loads against the state the
@@ -329,9 +359,12 @@ fn audit(name: &str, sim: &mut Simulation, mu: Real, mu_r: Real) -> Audit {
         }
         touched = true;
         out.touching += 1;
+        out.max_overlap = out.max_overlap.max(overlap);
         let fnorm = f0.dot(n);
         let ft = f0 - fnorm * n;
         let scale = f0.length();
+        out.sliding_deficit += (mu * fnorm.abs() - ft.length()) * sim.clock().dt;
+        out.attraction += (-fnorm).max(0.0) * sim.clock().dt;
         if mu > 0.0 {
             let ratio = ft.length() / (mu * fnorm.abs());
             out.coulomb = out.coulomb.max(ratio);
