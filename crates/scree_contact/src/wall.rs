@@ -177,12 +177,19 @@ pub fn check_wall_table(keys: &[LawKey], key: &str, table: &toml::Table) -> Conf
             .find(|k| k.key.strip_prefix("wall.") == Some(name))
         else {
             let known: Vec<&str> = wall_keys(keys).collect();
+            let suggestion = match ConfigError::unknown_name("wall key", name, &known) {
+                ConfigError::UnknownName { suggestion, .. } => suggestion,
+                _ => String::new(),
+            };
             return Err(ConfigError::Invalid {
                 key: path,
                 message: if known.is_empty() {
-                    "unknown key: this contact model has no wall keys".into()
+                    "unknown wall key: this contact model has none".into()
                 } else {
-                    ConfigError::unknown_name("wall key", name, &known).to_string()
+                    format!(
+                        "unknown wall key{suggestion} (wall keys: {})",
+                        known.join(", ")
+                    )
                 },
             });
         };

@@ -80,8 +80,8 @@ pub const KEYS: &[LawKey] = &[
     LawKey::positive(
         "wall.tangential_stiffness",
         "N/m",
-        "particles', else 2/7 of wall k_n",
-        "k_t of particle–wall contacts",
+        "particles'",
+        "k_t of particle–wall contacts (2/7 of the wall's k_n if the particles have none)",
     ),
     LawKey::between(
         "wall.restitution",
