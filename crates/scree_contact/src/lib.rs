@@ -35,7 +35,7 @@ pub use law::{
     LawParts, LawRegistration, registered_keys, registered_laws,
 };
 pub use rolling::{NoRolling, OwnSpinCap, RelativeSpin, RollingContact, RollingResistance};
-pub use wall::{WallMaterials, WallTable, check_wall_table};
+pub use wall::{WallContactTable, WallMaterials, check_wall_table};
 
 /// Registers a contact law, naming it once: the `model` name of its `[contact]` table (the
 /// typetag name), its one-line summary, its equations, its key table and a complete example

@@ -20,22 +20,22 @@ use crate::LawKey;
 
 /// One wall material as written: a wall's own `contact` table and where it was given.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct WallTable {
+pub struct WallContactTable {
     /// Key path of the table, for messages (`walls[1].contact`).
     pub key: String,
     /// The keys of `[contact.wall]` it sets, in their units.
     pub table: toml::Table,
 }
 
-/// The distinct contact materials of a scene's walls, each a `T` (a [`WallTable`] as written,
+/// The distinct contact materials of a scene's walls, each a `T` (a [`WallContactTable`] as written,
 /// a law's merged parameters, a kernel and rolling model), and the material of each wall.
 #[derive(Debug, Clone, PartialEq)]
-pub struct WallMaterials<T = WallTable> {
+pub struct WallMaterials<T = WallContactTable> {
     materials: Vec<T>,
     of_wall: Vec<u16>,
 }
 
-impl WallMaterials<WallTable> {
+impl WallMaterials<WallContactTable> {
     /// The materials of walls given as `(key path, own contact table)`, one per wall in the
     /// scene's order: one material per distinct table, in order of first use. Each table is
     /// checked against the law's key table `keys` ([`check_wall_table`]).
@@ -52,7 +52,7 @@ impl WallMaterials<WallTable> {
             let index = match out.materials.iter().position(|m| m.table == *table) {
                 Some(i) => i,
                 None => {
-                    out.materials.push(WallTable {
+                    out.materials.push(WallContactTable {
                         key,
                         table: table.clone(),
                     });
@@ -76,7 +76,7 @@ impl WallMaterials<WallTable> {
     pub fn plain(walls: usize) -> Self {
         Self {
             materials: if walls > 0 {
-                vec![WallTable {
+                vec![WallContactTable {
                     key: "contact.wall".into(),
                     table: toml::Table::new(),
                 }]
