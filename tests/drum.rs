@@ -198,7 +198,7 @@ fn error(overrides: &[&str]) -> String {
 
 #[test]
 fn bad_drum_configs_name_key_value_range_and_unit() {
-    let cases: [(&[&str], &[&str]); 11] = [
+    let cases: [(&[&str], &[&str]); 16] = [
         (
             &["scene.fill_level=1e-6"],
             &["scene.fill_level", "no particle"],
@@ -258,6 +258,37 @@ fn bad_drum_configs_name_key_value_range_and_unit() {
                 "(s",
                 "steps per particle-particle collision",
             ],
+        ),
+        (
+            &["scene.shell={ kind = \"rough\" }"],
+            &[
+                "scene.shell.sphere_diameter",
+                "diameter of its glued spheres",
+            ],
+        ),
+        (
+            &["scene.shell={ kind = \"rough\", sphere_diameter = 0.004, coverage = 1.5 }"],
+            &[
+                "scene.shell.coverage",
+                "1.5",
+                "0 < value ≤ 1",
+                "hexagonal cover",
+            ],
+        ),
+        (
+            &["scene.shell={ kind = \"smooth\", coverage = 0.5 }"],
+            &["scene.shell.coverage", "only a rough shell"],
+        ),
+        (
+            &["scene.shell={ contact = { sliding_friction = -0.5 } }"],
+            &["scene.shell.contact.sliding_friction", "-0.5", "value ≥ 0"],
+        ),
+        (
+            &[
+                "scene.axial=\"periodic\"",
+                "scene.plates={ contact = { sliding_friction = 0.9 } }",
+            ],
+            &["scene.plates", "no end plates"],
         ),
     ];
     for (overrides, needles) in cases {

@@ -66,6 +66,7 @@ fn far_floor() -> Wall {
             normal: Vec3::Y,
         },
         motion: WallMotion::default(),
+        contact: Default::default(),
     }
 }
 
@@ -137,6 +138,7 @@ fn a_glued_sphere_turns_rigidly_with_its_wall() {
             angular_velocity: Vec3::new(0.0, 0.0, omega),
             ..WallMotion::default()
         },
+        contact: Default::default(),
     };
     let dt = 1.5e-5;
     let c = config(dt);

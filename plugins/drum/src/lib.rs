@@ -15,7 +15,7 @@ pub mod fill;
 pub mod run;
 pub mod shell;
 
-pub use shell::{Shell, ShellKind};
+pub use shell::{EndPlates, Shell, ShellKind};
 
 use bevy_ecs::world::World;
 use scree_broadphase::PeriodicBox;
@@ -73,13 +73,16 @@ pub struct DrumScene {
     /// Magnitude of gravity, m/s², along −y.
     #[serde(default = "default_gravity")]
     pub gravity: Real,
-    /// The shell's inner surface, smooth or rough (`[scene.shell]`).
-    #[serde(default, skip_serializing_if = "is_smooth")]
+    /// The shell's inner surface, smooth or rough, and its contact parameters (`[scene.shell]`).
+    #[serde(default, skip_serializing_if = "is_default")]
     pub shell: Shell,
+    /// The end plates' contact parameters (`[scene.plates]`).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub plates: EndPlates,
 }
 
-fn is_smooth(shell: &Shell) -> bool {
-    *shell == Shell::default()
+fn is_default<T: Default + PartialEq>(value: &T) -> bool {
+    *value == T::default()
 }
 
 fn default_packing_fraction() -> Real {
@@ -149,6 +152,7 @@ impl DrumScene {
                 radius: self.radius(),
             },
             motion: still,
+            contact: self.shell.contact.clone(),
         }];
         if self.axial == AxialEnds::Walls {
             let h = 0.5 * self.length;
@@ -159,6 +163,7 @@ impl DrumScene {
                     normal: Vec3::Z,
                 },
                 motion: still,
+                contact: self.plates.contact.clone(),
             });
             walls.push(Wall {
                 name: "end_front".into(),
@@ -167,6 +172,7 @@ impl DrumScene {
                     normal: -Vec3::Z,
                 },
                 motion: still,
+                contact: self.plates.contact.clone(),
             });
         }
         walls
@@ -193,6 +199,16 @@ impl Scene for DrumScene {
         ConfigError::check_positive("scene.length", self.length, "m")?;
         ConfigError::check_positive("scene.gravity", self.gravity, "m/s^2")?;
         self.shell.validate(self)?;
+        config.check_wall_contact("scene.shell.contact", &self.shell.contact)?;
+        if !self.plates.contact.is_empty() {
+            if self.axial == AxialEnds::Periodic {
+                return Err(ConfigError::Invalid {
+                    key: "scene.plates".into(),
+                    message: "a drum with `axial = \"periodic\"` has no end plates".into(),
+                });
+            }
+            config.check_wall_contact("scene.plates.contact", &self.plates.contact)?;
+        }
         exactly_one(
             "scene.rpm",
             self.rpm.is_some(),

@@ -29,7 +29,7 @@ pub enum ShellKind {
 }
 
 /// `[scene.shell]`.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Shell {
     /// Smooth or rough.
@@ -41,6 +41,19 @@ pub struct Shell {
     /// Fraction of a dense hexagonal cover the glued spheres take, 0 < c ≤ 1 (default 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coverage: Option<Real>,
+    /// The shell wall's own contact parameters, the keys of `[contact.wall]` (its sliding and
+    /// rolling friction, restitution or damping, elastic constants), merged over that table.
+    #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
+    pub contact: toml::Table,
+}
+
+/// `[scene.plates]`: the end plates of a drum with `axial = "walls"`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EndPlates {
+    /// The plates' own contact parameters, the keys of `[contact.wall]`, merged over that table.
+    #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
+    pub contact: toml::Table,
 }
 
 /// Gap left between neighbouring glued spheres, in glued diameters.
