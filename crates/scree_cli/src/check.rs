@@ -17,8 +17,10 @@ pub const CALIBRATION_STEPS: u64 = 200;
 /// The derived quantities of a scene.
 #[derive(Debug, Clone, Serialize)]
 pub struct CheckReport {
-    /// Number of particles.
+    /// Number of free particles.
     pub particles: usize,
+    /// Number of kinematic particles (glued to walls: a rough shell), simulated besides.
+    pub kinematic_particles: usize,
     /// The scene kind's own derived quantities (a drum's rotation and Froude number).
     pub scene: Vec<SceneQuantity>,
     /// Rayleigh time of the smallest sphere, s (null for laws without elastic constants).
@@ -55,6 +57,13 @@ impl fmt::Display for CheckReport {
             })
         };
         writeln!(f, "particles              {}", self.particles)?;
+        if self.kinematic_particles > 0 {
+            writeln!(
+                f,
+                "kinematic particles    {} (glued to walls)",
+                self.kinematic_particles
+            )?;
+        }
         for q in &self.scene {
             writeln!(f, "{:<22} {}", q.label, num(Some(q.value), q.unit))?;
         }
@@ -126,7 +135,8 @@ pub fn check(
     let hertz = collision_time(config);
     let scene = scene_runner(config)?.check_quantities(config);
     let mut sim = Simulation::new(config)?;
-    let particles = sim.particles().len();
+    let particles = sim.particles().free_count();
+    let kinematic_particles = sim.particles().len() - particles;
     let rayleigh = rayleigh_time(config, sim.particles().min_radius());
     let steps = config
         .scene
@@ -146,6 +156,7 @@ pub fn check(
     };
     Ok(CheckReport {
         particles,
+        kinematic_particles,
         scene,
         rayleigh_time_s: rayleigh,
         hertz_time_s: hertz,
