@@ -27,6 +27,23 @@ pub struct LawKey {
 }
 
 impl LawKey {
+    /// `wall.sliding_friction`: μ of particle–wall contacts, the particles' by default; a key
+    /// every law with friction declares in the same words.
+    pub const WALL_SLIDING_FRICTION: LawKey = LawKey::non_negative(
+        "wall.sliding_friction",
+        "dimensionless",
+        "particles'",
+        "μ of particle–wall contacts",
+    );
+
+    /// `wall.rolling_friction`: μr of particle–wall contacts, the particles' by default.
+    pub const WALL_ROLLING_FRICTION: LawKey = LawKey::non_negative(
+        "wall.rolling_friction",
+        "dimensionless",
+        "particles'",
+        "μr of particle–wall contacts",
+    );
+
     /// A key whose value must be > 0.
     pub const fn positive(
         key: &'static str,

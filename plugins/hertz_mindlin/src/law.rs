@@ -143,18 +143,8 @@ pub const KEYS: &[LawKey] = &[
         "particles'",
         "restitution against walls",
     ),
-    LawKey::non_negative(
-        "wall.sliding_friction",
-        "dimensionless",
-        "particles'",
-        "μ against walls",
-    ),
-    LawKey::non_negative(
-        "wall.rolling_friction",
-        "dimensionless",
-        "particles'",
-        "μr against walls",
-    ),
+    LawKey::WALL_SLIDING_FRICTION,
+    LawKey::WALL_ROLLING_FRICTION,
 ];
 
 /// The law's equations, for `scree laws --describe`.

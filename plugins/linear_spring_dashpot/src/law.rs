@@ -91,18 +91,8 @@ pub const KEYS: &[LawKey] = &[
         "particles'",
         "e of particle–wall contacts",
     ),
-    LawKey::non_negative(
-        "wall.sliding_friction",
-        "dimensionless",
-        "particles'",
-        "μ of particle–wall contacts",
-    ),
-    LawKey::non_negative(
-        "wall.rolling_friction",
-        "dimensionless",
-        "particles'",
-        "μr of particle–wall contacts",
-    ),
+    LawKey::WALL_SLIDING_FRICTION,
+    LawKey::WALL_ROLLING_FRICTION,
 ];
 
 /// The law's equations, for `scree laws --describe`.

@@ -101,18 +101,8 @@ pub const KEYS: &[LawKey] = &[
         "particles'",
         "Poisson's ratio of the walls",
     ),
-    LawKey::non_negative(
-        "wall.sliding_friction",
-        "dimensionless",
-        "particles'",
-        "μ of particle–wall contacts",
-    ),
-    LawKey::non_negative(
-        "wall.rolling_friction",
-        "dimensionless",
-        "particles'",
-        "μr of particle–wall contacts",
-    ),
+    LawKey::WALL_SLIDING_FRICTION,
+    LawKey::WALL_ROLLING_FRICTION,
     LawKey::non_negative(
         "wall.normal_damping",
         "s",
