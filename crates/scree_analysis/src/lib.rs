@@ -18,9 +18,10 @@
 //! - [`analyse`] → [`DrumMetrics`]: all of the above in one call; [`AnalysisError`] says what
 //!   failed.
 //! - [`write_particles_vtp`]: particle snapshots for ParaView.
-//! - Output: [`write_field_csv`], [`write_profile_csv`], [`write_metrics_json`] (atomic writes),
-//!   [`plot_field_png`], [`plot_profile_png`] (plotters bitmap backend; text in DejaVu Sans,
-//!   embedded, so no system font is needed).
+//! - Output: [`write_field_csv`] (and [`read_field_csv`], its reader), [`write_profile_csv`],
+//!   [`write_metrics_json`] (atomic writes), [`plot_field_png`], [`plot_profile_png`] (plotters
+//!   bitmap backend; text in DejaVu Sans, embedded, so no system font is needed; other PNGs draw
+//!   through [`render_atomic`] with the same font).
 
 mod error;
 mod field;
@@ -38,11 +39,16 @@ pub use metrics::{
     DEFAULT_CHORD_FRACTION, DrumAnalysis, DrumMetrics, PASSIVE_DEPTH_OVER_LAYER, analyse,
     analyse_full,
 };
-pub use output::{write_field_csv, write_metrics_json, write_profile_csv};
+pub use output::{
+    FieldCsvCell, read_field_csv, write_field_csv, write_metrics_json, write_profile_csv,
+};
 pub use passive::{
     LagBin, PASSIVE_WALL_MARGIN_CELLS, SolidBodyCheck, passive_rotation, solid_body_check,
 };
-pub use plot::{FIELD_PNG_SIZE, PROFILE_PNG_SIZE, plot_field_png, plot_profile_png};
+pub use plot::{
+    FIELD_PNG_SIZE, FONT, PROFILE_PNG_SIZE, PlotResult, plot_field_png, plot_profile_png,
+    render_atomic,
+};
 pub use profile::{
     CentreLine, CentreLineProfile, FLUX_SUBSTEP, FluxBalance, ProfilePoint, flux_balance,
 };

@@ -16,7 +16,8 @@ use scree_core::Real;
 
 use crate::{CentreLine, CentreLineProfile, FieldGrid, SurfaceFit};
 
-type PlotResult = Result<(), Box<dyn Error>>;
+/// What a drawing function returns: plotters' errors, boxed.
+pub type PlotResult = Result<(), Box<dyn Error>>;
 
 /// Tick label with `decimals` decimals and no "−0".
 fn tick(v: Real, decimals: usize) -> String {
@@ -58,8 +59,8 @@ fn speed_colour(t: Real) -> RGBColor {
     RGBColor(ch(0), ch(1), ch(2))
 }
 
-/// Font family under which the embedded DejaVu Sans is registered.
-const FONT: &str = "sans-serif";
+/// Font family under which the embedded DejaVu Sans is registered (by [`render_atomic`]).
+pub const FONT: &str = "sans-serif";
 
 /// Registers the embedded DejaVu Sans with plotters as [`FONT`], once per process; says whether
 /// plotters accepted it.
@@ -70,8 +71,10 @@ fn font_registered() -> bool {
     })
 }
 
-/// Draws the image of `path` atomically (see [`scree_core::write_atomic_with`]).
-fn render_atomic(path: &Path, draw: impl FnOnce(&Path) -> PlotResult) -> io::Result<()> {
+/// Draws the image of `path` atomically (see [`scree_core::write_atomic_with`]): `draw` gets
+/// the temporary path (same extension, so the encoder picks the same format), with the embedded
+/// font registered as [`FONT`]. Every PNG of scree is drawn through it.
+pub fn render_atomic(path: &Path, draw: impl FnOnce(&Path) -> PlotResult) -> io::Result<()> {
     if !font_registered() {
         return Err(io::Error::other(format!(
             "cannot draw {}: the embedded DejaVu Sans font did not load",

@@ -6,7 +6,8 @@ use std::path::PathBuf;
 
 use scree_analysis::{
     AnalysisError, CentreLine, FieldGrid, analyse, analyse_full, fit_surface, flux_balance,
-    plot_field_png, plot_profile_png, write_field_csv, write_metrics_json, write_profile_csv,
+    plot_field_png, plot_profile_png, read_field_csv, write_field_csv, write_metrics_json,
+    write_profile_csv,
 };
 use scree_core::{PI, ParticleInit, Particles, Real, Vec3};
 
@@ -288,6 +289,15 @@ fn outputs_are_written() {
     assert_eq!(rows.len(), occupied.len());
     assert!(rows.iter().all(|r| r.split(',').count() == 11));
     assert!(!dir.join("field.csv.tmp").exists());
+    // It reads back cell for cell, in the drum's scales.
+    let read = read_field_csv(&csv).unwrap();
+    let filled: Vec<_> = field.cells().filter(|c| c.count > 0.0).collect();
+    assert_eq!(read.len(), filled.len());
+    for (r, c) in read.iter().zip(&filled) {
+        assert_eq!((r.x_over_r, r.y_over_r), (c.x / R, c.y / R));
+        assert_eq!(r.u_over_wr, c.u / (omega.abs() * R));
+        assert_eq!((r.count, r.solid_fraction), (c.count, c.solid_fraction));
+    }
 
     let prof = dir.join("profile.csv");
     write_profile_csv(&prof, &a.profile).unwrap();
