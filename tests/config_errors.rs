@@ -185,22 +185,190 @@ fn edit(text: &str, table: &str, field: &str, raw: &str) -> String {
     lines.join("\n") + "\n"
 }
 
-#[test]
-fn a_time_step_beyond_the_stability_bound_is_refused_with_the_bound() {
-    let config = scree_tests::scene(&base(), &["time.dt=1e-4"]);
-    let e = match scree_engine::Simulation::new(&config) {
-        Ok(_) => panic!("dt = 1e-4 s accepted"),
+/// The refusal of `time_step` for `text` with `overrides` (loading must succeed).
+fn guard_error(text: &str, overrides: &[&str]) -> ConfigError {
+    let config = scree_tests::scene(text, overrides);
+    match scree_engine::time_step(&config) {
+        Ok(t) => panic!("dt = {} s accepted: {overrides:?}", t.dt_s),
         Err(e) => e,
-    };
+    }
+}
+
+/// Rayleigh time of the base material's 3 mm spheres, s (independent formula).
+fn base_rayleigh_time() -> Real {
+    scree_testkit::timestep::rayleigh_time(1.5e-3, 2500.0, 1e7, 0.5)
+}
+
+#[test]
+fn a_time_step_beyond_the_stability_bound_is_refused_with_the_recommended_one() {
+    // The pair collision at 1 m/s lasts 283.11 us (the header of impact/base_pair.toml): the
+    // bound is a tenth of it. The impact scene asks for 1/2000 of its own (wall) collision,
+    // finer than the engine's automatic step, so that is the recommendation.
+    let e = guard_error(&base(), &["time.dt=1e-4"]);
+    assert_out_of_range(&e, "time.dt", 1e-4, "0 < value ≤ 2.83e-5", "s");
     let text = e.to_string();
+    for part in [
+        "steps per particle-particle collision at 1 m/s",
+        "the recommended time step is 1.63e-7 s",
+        "of the Rayleigh time",
+        "`time.dt = \"auto\"`",
+        "`--force`",
+    ] {
+        assert!(text.contains(part), "`{text}` lacks `{part}`");
+    }
+    // The same through Simulation::new, which every command builds.
+    let config = scree_tests::scene(&base(), &["time.dt=1e-4"]);
+    let built = scree_engine::Simulation::new(&config)
+        .err()
+        .expect("refused");
+    assert_eq!(built.inner(), e.inner());
+
+    // Given as a fraction of the Rayleigh time, the refusal names that key, the fraction and
+    // the bound as a fraction, in its unit.
+    let t_r = base_rayleigh_time();
+    let e = guard_error(&base(), &["time={dt_over_rayleigh=0.5}"]);
+    let ConfigError::OutOfRange {
+        key,
+        value,
+        allowed,
+        unit,
+    } = e.inner()
+    else {
+        panic!("{e:?}");
+    };
+    assert_eq!(key, "time.dt_over_rayleigh");
+    assert!((value - 0.5).abs() < 1e-12, "{value}");
+    let bound = 283.11e-6 / 10.0 / t_r;
     assert!(
-        text.contains("`time.dt` = 1e-4 is out of range: allowed 0 < value ≤ 2.83e-5")
-            && text.contains("(s)"),
-        "{text}"
+        allowed.starts_with(&format!("0 < value ≤ {}", format_number(bound))),
+        "{allowed} (bound {bound})"
     );
     assert!(
-        text.contains("steps per particle-particle collision"),
-        "{text}"
+        unit.starts_with("dimensionless, a fraction of the Rayleigh time 1.35e-4 s"),
+        "{unit}"
+    );
+    assert!(
+        e.to_string().contains("the recommended time step is"),
+        "{e}"
+    );
+}
+
+#[test]
+fn force_runs_above_the_bound_with_a_warning() {
+    let mut config = scree_tests::scene(&base(), &["time.dt=1e-4"]);
+    config.flags.force = true;
+    let step = scree_engine::time_step(&config).expect("forced");
+    assert_eq!(step.dt_s, 1e-4);
+    let warning = step.warning.expect("a warning");
+    for part in ["1e-4 s", "above the stability bound 2.83e-5 s", "forced"] {
+        assert!(warning.contains(part), "`{warning}` lacks `{part}`");
+    }
+    assert!(scree_engine::Simulation::new(&config).is_ok());
+    // Below the bound, force changes nothing and warns of nothing.
+    let mut config = scree_tests::scene(&base(), &[]);
+    config.flags.force = true;
+    assert_eq!(scree_engine::time_step(&config).unwrap().warning, None);
+}
+
+#[test]
+fn dt_over_rayleigh_is_a_fraction_of_the_rayleigh_time_of_the_smallest_sphere() {
+    let t_r = base_rayleigh_time();
+    let step = scree_engine::time_step(&scree_tests::scene(
+        &base(),
+        &["time={dt_over_rayleigh=0.01}"],
+    ))
+    .unwrap();
+    assert_eq!(step.dt_source, scree_engine::DtSource::DtOverRayleigh);
+    assert!(
+        scree_tests::rel(step.dt_s, 0.01 * t_r) < 1e-12,
+        "{}",
+        step.dt_s
+    );
+    assert!(scree_tests::rel(step.rayleigh_time_s.unwrap(), t_r) < 1e-12);
+    // A size distribution (in the small drum: impacts are between equal spheres): the Rayleigh
+    // time of its smallest allowed sphere, 2 mm here.
+    let drum = config_file("drum/small.toml");
+    let sized = drum.replace(
+        "diameter = 0.004\ndensity = 2500.0\n",
+        "density = 2500.0\n[particles.size]\nkind = \"uniform\"\nmin = 0.002\nmax = 0.006\n",
+    );
+    assert_ne!(sized, drum);
+    let step = scree_engine::time_step(&scree_tests::scene(
+        &sized,
+        &["time={dt_over_rayleigh=0.01}"],
+    ))
+    .unwrap();
+    let t_small = scree_testkit::timestep::rayleigh_time(1e-3, 2500.0, 1e7, 0.5);
+    assert!(scree_tests::rel(step.dt_s, 0.01 * t_small) < 1e-12);
+
+    // Both keys, a bad fraction, or a law without a Rayleigh time: refused, naming the keys.
+    let e = error(&base(), &["time.dt_over_rayleigh=0.01"]).to_string();
+    assert!(
+        e.contains("time.dt, time.dt_over_rayleigh")
+            && e.contains("not both")
+            && e.contains("--set 'time={dt_over_rayleigh=0.01}'"),
+        "{e}"
+    );
+    let e = error(&base(), &["time={dt = \"auto\", dt_over_rayleigh = 0.01}"]).to_string();
+    assert!(e.contains("time.dt, time.dt_over_rayleigh"), "{e}");
+    for bad in [0.0, -0.1] {
+        let e = error(&base(), &[&format!("time={{dt_over_rayleigh={bad}}}")]);
+        assert_out_of_range(
+            &e,
+            "time.dt_over_rayleigh",
+            bad,
+            "value > 0",
+            "dimensionless, a fraction of the Rayleigh time",
+        );
+    }
+    let e = guard_error(&linear(), &["time={dt_over_rayleigh=0.01}"]).to_string();
+    assert!(
+        e.contains("time.dt_over_rayleigh")
+            && e.contains("`linear_spring_dashpot` has no elastic constants")
+            && e.contains("give `time.dt`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn auto_and_a_missing_dt_pick_a_fifth_of_the_smaller_stability_bound() {
+    // The small drum: 4 mm spheres of the base material meeting at √(2 g · 0.05 D) = 0.280 m/s
+    // (faster than its wall speed ωR = 0.187 m/s).
+    let drum = config_file("drum/small.toml");
+    let hertz = scree_testkit::hertz::HertzImpact::particle_particle(1e7, 0.5, 2e-3, 2500.0)
+        .contact_time((2.0 * 9.81 * 0.05 * 0.08_f64).sqrt());
+    let t_r = scree_testkit::timestep::rayleigh_time(2e-3, 2500.0, 1e7, 0.5);
+    let expected = (t_r / 5.0).min(hertz / 50.0);
+    let missing = drum.replace("[time]\ndt = 1.5e-5\n", "");
+    assert_ne!(missing, drum);
+    for (text, set) in [(&missing, &[][..]), (&drum, &["time.dt=auto"][..])] {
+        let step = scree_engine::time_step(&scree_tests::scene(text, set)).unwrap();
+        assert_eq!(step.dt_source, scree_engine::DtSource::Auto);
+        assert!(
+            scree_tests::rel(step.dt_s, expected) < 1e-6,
+            "{} vs {expected}",
+            step.dt_s
+        );
+        assert_eq!(step.dt_s, step.auto_dt_s);
+        assert_eq!(step.auto_dt_safety, scree_engine::AUTO_DT_SAFETY);
+        assert!(step.dt_s <= step.dt_limit_s / 5.0 * (1.0 + 1e-12));
+    }
+    // Stiffer spheres meeting slower (weak gravity) make the Rayleigh time the smaller bound.
+    let stiff = scree_engine::time_step(&scree_tests::scene(
+        &missing,
+        &["contact.young_modulus=1e10", "scene.gravity=1e-3"],
+    ))
+    .unwrap();
+    let t_r = stiff.rayleigh_time_s.unwrap();
+    assert!(t_r < stiff.dt_limit_s, "{t_r} vs {}", stiff.dt_limit_s);
+    assert_eq!(stiff.dt_s, 0.2 * t_r);
+    // A value that is neither a number nor "auto" names the key and what it takes.
+    let e = error(&drum, &["time.dt=fast"]).to_string();
+    assert!(
+        e.contains("time.dt")
+            && e.contains("\"fast\"")
+            && e.contains("expected a time step in s or \"auto\""),
+        "{e}"
     );
 }
 
@@ -361,7 +529,7 @@ fn wrong_types_name_the_full_key_and_where_the_value_is() {
             drum.replace("dt = 1.5e-5", "dt = { value = 1.5e-5 }"),
             "{ value",
             "time.dt",
-            "invalid type: map, expected f64",
+            "invalid type: map, expected a time step in s or \"auto\"",
         ),
         (
             walls.clone(),

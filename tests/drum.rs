@@ -328,7 +328,8 @@ fn the_7mm_drum_settles_on_a_periodic_axis_of_two_cells() {
     assert_eq!((0.024 / bp.cell_size(r_max)).floor(), 2.0);
     assert_eq!(bp.periodic.period(2), Some(0.024));
     let period = [None, None, Some(0.024)];
-    sim.run((config.run.settle_time / config.time.dt.expect("dt given")).round() as u64);
+    let dt = scree_engine::resolve_dt(&config).expect("dt given");
+    sim.run((config.run.settle_time / dt).round() as u64);
     let p = sim.particles().clone();
     assert_eq!(p.len(), 543);
 

@@ -7,7 +7,7 @@ use scree_broadphase::NeighborList;
 use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
 use scree_core::{SimClock, StepSystems};
-use scree_engine::{RunError, Simulation, resolve_dt};
+use scree_engine::{RunError, Simulation, time_step};
 use serde::Serialize;
 
 /// Seconds spent per set during the timed steps.
@@ -46,6 +46,8 @@ pub struct BenchReport {
     pub rebuilds: u64,
     /// Wall-clock seconds per set.
     pub seconds_per_set: SetSeconds,
+    /// Warnings: a time step forced above the stability bound.
+    pub warnings: Vec<String>,
 }
 
 impl fmt::Display for BenchReport {
@@ -73,6 +75,9 @@ impl fmt::Display for BenchReport {
                 100.0 * t / self.wall_time_s.max(1e-300)
             )?;
         }
+        for w in &self.warnings {
+            writeln!(f, "warning: {w}")?;
+        }
         Ok(())
     }
 }
@@ -91,11 +96,14 @@ pub fn run(
     checkpoint: Option<&Checkpoint>,
     steps: u64,
 ) -> Result<BenchReport, RunError> {
+    let time_step = time_step(config)?;
+    if let Some(w) = &time_step.warning {
+        tracing::warn!("{w}");
+    }
     let mut sim = match checkpoint {
         Some(c) => {
             let mut sim = Simulation::from_checkpoint(config, c)?;
-            let dt = resolve_dt(config)?;
-            sim.world.resource_mut::<SimClock>().set_dt(dt);
+            sim.world.resource_mut::<SimClock>().set_dt(time_step.dt_s);
             sim
         }
         None => scree_engine::scene_runner(config)?.bench_state(config)?,
@@ -124,5 +132,6 @@ pub fn run(
             integrate: t[StepSystems::Integrate as usize],
             sample: t[StepSystems::Sample as usize],
         },
+        warnings: time_step.warning.into_iter().collect(),
     })
 }

@@ -7,7 +7,8 @@ use scree_config::SceneConfig;
 
 use scree_core::{Real, format_number};
 use scree_engine::{
-    RunError, SceneQuantity, Simulation, collision_time, rayleigh_time, resolve_dt, scene_runner,
+    DtSource, MIN_STEPS_PER_COLLISION, RunError, SceneQuantity, Simulation, TimeStep, scene_runner,
+    time_step,
 };
 use serde::Serialize;
 
@@ -21,16 +22,9 @@ pub struct CheckReport {
     pub particles: usize,
     /// The scene kind's own derived quantities (a drum's rotation and Froude number).
     pub scene: Vec<SceneQuantity>,
-    /// Rayleigh time of the smallest sphere, s (null for laws without elastic constants).
-    pub rayleigh_time_s: Option<Real>,
-    /// Hertz collision time of two mean spheres at the scene's impact speed, s.
-    pub hertz_time_s: Real,
-    /// Impact speed that sets `hertz_time_s`, m/s.
-    pub impact_speed_m_s: Real,
-    /// Time step, s.
-    pub dt_s: Real,
-    /// dt / Rayleigh time.
-    pub dt_over_rayleigh: Option<Real>,
+    /// The time step, how it was chosen, the stability bound and what `"auto"` picks.
+    #[serde(flatten)]
+    pub time_step: TimeStep,
     /// dt / Hertz time.
     pub dt_over_hertz: Real,
     /// Steps of a full run (null for scenes without a set duration).
@@ -41,7 +35,7 @@ pub struct CheckReport {
     /// contacts, which makes the estimate a lower bound (a settled drum costs about three times
     /// more per step; `scree bench --from` times a settled state).
     pub calibrated_on: Option<&'static str>,
-    /// Warnings (accepted but unusual values).
+    /// Warnings (accepted but unusual values, a forced time step).
     pub warnings: Vec<String>,
 }
 
@@ -58,27 +52,40 @@ impl fmt::Display for CheckReport {
         for q in &self.scene {
             writeln!(f, "{:<22} {}", q.label, num(Some(q.value), q.unit))?;
         }
-        writeln!(
-            f,
-            "Rayleigh time          {}",
-            num(self.rayleigh_time_s, "s")
-        )?;
+        let t = &self.time_step;
+        writeln!(f, "Rayleigh time          {}", num(t.rayleigh_time_s, "s"))?;
         writeln!(
             f,
             "Hertz time             {} s at {} m/s",
-            format_number(self.hertz_time_s),
-            format_number(self.impact_speed_m_s)
+            format_number(t.hertz_time_s),
+            format_number(t.impact_speed_m_s)
         )?;
-        writeln!(f, "dt                     {} s", format_number(self.dt_s))?;
         writeln!(
             f,
-            "dt / Rayleigh          {}",
-            num(self.dt_over_rayleigh, "")
+            "dt                     {} s ({})",
+            format_number(t.dt_s),
+            match t.dt_source {
+                DtSource::Dt => "time.dt",
+                DtSource::DtOverRayleigh => "time.dt_over_rayleigh",
+                DtSource::Auto => "auto",
+            }
         )?;
+        writeln!(f, "dt / Rayleigh          {}", num(t.dt_over_rayleigh, ""))?;
         writeln!(
             f,
             "dt / Hertz             {}",
             format_number(self.dt_over_hertz)
+        )?;
+        writeln!(
+            f,
+            "dt bound               {} s ({MIN_STEPS_PER_COLLISION} steps per collision)",
+            format_number(t.dt_limit_s)
+        )?;
+        writeln!(
+            f,
+            "auto dt                {} s ({} of the smaller of the Rayleigh time and the bound)",
+            format_number(t.auto_dt_s),
+            format_number(t.auto_dt_safety)
         )?;
         writeln!(
             f,
@@ -122,12 +129,11 @@ pub fn check(
     warnings: Vec<String>,
     calibrate: bool,
 ) -> Result<CheckReport, RunError> {
-    let dt = resolve_dt(config)?;
-    let hertz = collision_time(config);
+    let time_step = time_step(config)?;
+    let dt = time_step.dt_s;
     let scene = scene_runner(config)?.check_quantities(config);
     let mut sim = Simulation::new(config)?;
     let particles = sim.particles().len();
-    let rayleigh = rayleigh_time(config, sim.particles().min_radius());
     let steps = config
         .scene
         .planned_duration(config)
@@ -144,15 +150,13 @@ pub fn check(
         }
         _ => (None, None),
     };
+    let mut warnings = warnings;
+    warnings.extend(time_step.warning.clone());
     Ok(CheckReport {
         particles,
         scene,
-        rayleigh_time_s: rayleigh,
-        hertz_time_s: hertz,
-        impact_speed_m_s: config.scene.impact_speed(config),
-        dt_s: dt,
-        dt_over_rayleigh: rayleigh.map(|t| dt / t),
-        dt_over_hertz: dt / hertz,
+        dt_over_hertz: dt / time_step.hertz_time_s,
+        time_step,
         steps,
         estimated_wall_time_s,
         calibrated_on,

@@ -53,16 +53,27 @@ struct SceneArgs {
     /// Override a config key: `--set key.path=value` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Run with a time step above the stability bound (10 steps per collision), with a warning
+    /// in the summary instead of a refusal.
+    #[arg(long)]
+    force: bool,
 }
 
 impl SceneArgs {
     /// Loads and checks the scene, logging its warnings.
     fn load(&self) -> Result<SceneConfig, ConfigError> {
-        let (config, warnings) = scree_config::load(&self.file, &self.set)?;
+        let (config, warnings) = self.load_with_warnings()?;
         for w in warnings {
             tracing::warn!("{w}");
         }
         Ok(config)
+    }
+
+    /// Loads and checks the scene, with `--force` applied; returns its warnings.
+    fn load_with_warnings(&self) -> Result<(SceneConfig, Vec<String>), ConfigError> {
+        let (mut config, warnings) = scree_config::load(&self.file, &self.set)?;
+        config.flags.force = self.force;
+        Ok((config, warnings))
     }
 }
 
@@ -90,6 +101,10 @@ struct SceneOrCheckpoint {
     /// keys the command lets change there.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Run with a time step above the stability bound (10 steps per collision), with a warning
+    /// in the summary instead of a refusal (needed again to resume such a run).
+    #[arg(long)]
+    force: bool,
 }
 
 impl SceneOrCheckpoint {
@@ -103,8 +118,9 @@ impl SceneOrCheckpoint {
         match (&self.file, &self.checkpoint) {
             (_, Some(path)) => {
                 let (checkpoint, file) = scree_engine::read_checkpoint(path)?;
-                let config =
+                let mut config =
                     scree_engine::checkpoint_config(&checkpoint, &self.set, allowed, purpose)?;
+                config.flags.force = self.force;
                 tracing::info!(
                     "{} holds step {} (t = {:.6} s; {})",
                     file.display(),
@@ -118,6 +134,7 @@ impl SceneOrCheckpoint {
                 SceneArgs {
                     file: file.clone(),
                     set: self.set.clone(),
+                    force: self.force,
                 }
                 .load()?,
                 None,
@@ -201,25 +218,6 @@ fn print_report<R: serde::Serialize + std::fmt::Debug>(
     }
 }
 
-/// When a run resumes from another file (such as `checkpoint.prev`) into a folder whose own
-/// checkpoint cannot be read, moves that one to `checkpoint.damaged`: otherwise the run's first
-/// checkpoint would keep it as `checkpoint.prev`, in place of the good one resumed from.
-fn set_aside_damaged_checkpoint(source: &Path, out_dir: &Path) -> Result<(), RunError> {
-    let own = out_dir.join(scree_engine::CHECKPOINT_FILE);
-    if source == own || !own.exists() || Checkpoint::read(&own).is_ok() {
-        return Ok(());
-    }
-    let aside = own.with_file_name("checkpoint.damaged");
-    std::fs::rename(&own, &aside)
-        .map_err(|e| RunError::Output(format!("cannot move {} aside: {e}", own.display())))?;
-    tracing::warn!(
-        "{} cannot be read; moved it to {}",
-        own.display(),
-        aside.display()
-    );
-    Ok(())
-}
-
 /// A flag that SIGINT and SIGTERM set to their signal number, so that a run stops at the end of
 /// its step with a checkpoint instead of dying mid-step.
 fn stop_on_signals() -> Result<Arc<AtomicUsize>, RunError> {
@@ -274,7 +272,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
                 stop_after,
             };
             if let Some((_, file)) = &checkpoint {
-                set_aside_damaged_checkpoint(file, &out_dir)?;
+                scree_engine::set_aside_damaged_checkpoint(file, &out_dir)?;
                 tracing::info!("resuming {} into {}", file.display(), out_dir.display());
             } else {
                 tracing::info!(
@@ -283,7 +281,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
                     out_dir.display()
                 );
             }
-            match runner.run(&config, checkpoint.as_ref().map(|c| &c.0), &options)? {
+            match scree_engine::run_scene(&config, checkpoint.as_ref().map(|c| &c.0), &options)? {
                 RunOutcome::Finished { summary, .. } if json => {
                     print_report(&summary, true, |_| String::new())
                 }
@@ -305,7 +303,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
             json,
             no_calibration,
         } => {
-            let (config, warnings) = scree_config::load(&scene.file, &scene.set)?;
+            let (config, warnings) = scene.load_with_warnings()?;
             let report = check::check(&config, warnings, !no_calibration)?;
             print_report(&report, json, |r| r.to_string());
         }

@@ -19,7 +19,7 @@ use std::path::Path;
 
 use scree_broadphase::BroadphaseSettings;
 use scree_contact::{ContactLaw, registered_laws};
-use scree_core::{ConfigError, ConfigResult, Real};
+use scree_core::{ConfigError, ConfigResult, Real, format_number};
 use scree_walls::Wall;
 use serde::{Deserialize, Serialize};
 
@@ -62,6 +62,9 @@ pub struct SceneConfig {
     /// Files written besides the results.
     #[serde(default)]
     pub output: OutputConfig,
+    /// Run flags from the command line (`--force`); not part of the file.
+    #[serde(skip)]
+    pub flags: RunFlags,
 }
 
 /// `[run]`: the phases of a drum run, after filling.
@@ -172,13 +175,102 @@ fn default_seed() -> u64 {
     1
 }
 
-/// `[time]`: the time step.
+/// `[time]`: the time step, given in seconds (`dt`), as a fraction of the Rayleigh time
+/// (`dt_over_rayleigh`), or chosen by the engine (`dt = "auto"`, or neither key).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimeConfig {
-    /// Time step, s; when absent the scene picks a stated fraction of the collision time.
+    /// Time step: seconds, or `"auto"`; absent means `"auto"` unless `dt_over_rayleigh` is
+    /// given.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub dt: Option<Real>,
+    pub dt: Option<DtSetting>,
+    /// Time step as a fraction of the Rayleigh time of the smallest sphere, dimensionless
+    /// (give this or `dt`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt_over_rayleigh: Option<Real>,
+}
+
+/// The value of `time.dt`: a time step in seconds, or `"auto"` (the engine picks it from the
+/// Rayleigh and Hertz times at the scene's impact speed).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DtSetting {
+    /// `dt = "auto"`.
+    Auto,
+    /// A time step, s.
+    Seconds(Real),
+}
+
+impl Serialize for DtSetting {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self {
+            DtSetting::Auto => serializer.serialize_str("auto"),
+            DtSetting::Seconds(dt) => serializer.serialize_f64(*dt),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for DtSetting {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = DtSetting;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a time step in s or \"auto\"")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<DtSetting, E> {
+                Ok(DtSetting::Seconds(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<DtSetting, E> {
+                Ok(DtSetting::Seconds(v as Real))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<DtSetting, E> {
+                Ok(DtSetting::Seconds(v as Real))
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<DtSetting, E> {
+                match v {
+                    "auto" => Ok(DtSetting::Auto),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
+                }
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
+}
+
+/// How a run treats the checks it may be told to skip: set by the command line (`--force`) or a
+/// study's run flags, never read from a scene file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RunFlags {
+    /// Run with a time step above the stability bound of 10 steps per collision, recording a
+    /// warning instead of refusing (`--force`).
+    pub force: bool,
+}
+
+impl TimeConfig {
+    /// Checks that at most one of `dt` and `dt_over_rayleigh` is given, and that the one given
+    /// is positive; the stability bound needs the whole scene (`scree_engine::time_step`).
+    pub fn validate(&self) -> ConfigResult<()> {
+        if let Some(DtSetting::Seconds(dt)) = self.dt {
+            ConfigError::check_positive("time.dt", dt, "s")?;
+        }
+        if let Some(f) = self.dt_over_rayleigh {
+            if self.dt.is_some() {
+                return Err(ConfigError::Invalid {
+                    key: "time.dt, time.dt_over_rayleigh".into(),
+                    message: format!(
+                        "give one of `time.dt` and `time.dt_over_rayleigh`, not both; to replace a file's `dt` from the command line, set the whole table: --set 'time={{dt_over_rayleigh={}}}'",
+                        format_number(f)
+                    ),
+                });
+            }
+            ConfigError::check_positive(
+                "time.dt_over_rayleigh",
+                f,
+                "dimensionless, a fraction of the Rayleigh time",
+            )?;
+        }
+        Ok(())
+    }
 }
 
 impl SceneConfig {
@@ -215,9 +307,7 @@ impl SceneConfig {
     /// ([`check_memory`]); returns the warnings.
     pub fn validate(&self) -> ConfigResult<Vec<String>> {
         self.particles.validate()?;
-        if let Some(dt) = self.time.dt {
-            ConfigError::check_positive("time.dt", dt, "s")?;
-        }
+        self.time.validate()?;
         self.broadphase.validate()?;
         self.run.validate()?;
         self.sampling.validate()?;

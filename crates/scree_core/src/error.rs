@@ -53,6 +53,14 @@ pub enum ConfigError {
     /// The file could not be read or parsed.
     #[error("{0}")]
     Parse(String),
+    /// A refusal with advice on what to do instead (e.g. the recommended value).
+    #[error("{error}; {advice}")]
+    Advised {
+        /// The refusal (a range or validity error naming the key).
+        error: Box<ConfigError>,
+        /// What to do instead, in words.
+        advice: String,
+    },
     /// A value refused by a check, with where it was given.
     #[error("{error} ({at})")]
     Located {
@@ -87,10 +95,12 @@ impl std::fmt::Display for Location {
 }
 
 impl ConfigError {
-    /// The refusal itself, without where the value was given.
+    /// The refusal itself, without where the value was given or the advice that came with it.
     pub fn inner(&self) -> &ConfigError {
         match self {
-            ConfigError::Located { error, .. } => error.inner(),
+            ConfigError::Located { error, .. } | ConfigError::Advised { error, .. } => {
+                error.inner()
+            }
             other => other,
         }
     }

@@ -125,6 +125,25 @@ pub fn read_checkpoint(path: &Path) -> Result<(Checkpoint, PathBuf), RunError> {
     }
 }
 
+/// When a run resumes from another file (such as `checkpoint.prev`) into a folder whose own
+/// checkpoint cannot be read, moves that one to `checkpoint.damaged`: otherwise the run's first
+/// checkpoint would keep it as `checkpoint.prev`, in place of the good one resumed from.
+pub fn set_aside_damaged_checkpoint(source: &Path, out_dir: &Path) -> Result<(), RunError> {
+    let own = out_dir.join(CHECKPOINT_FILE);
+    if source == own || !own.exists() || Checkpoint::read(&own).is_ok() {
+        return Ok(());
+    }
+    let aside = own.with_file_name("checkpoint.damaged");
+    std::fs::rename(&own, &aside)
+        .map_err(|e| RunError::Output(format!("cannot move {} aside: {e}", own.display())))?;
+    tracing::warn!(
+        "{} cannot be read; moved it to {}",
+        own.display(),
+        aside.display()
+    );
+    Ok(())
+}
+
 /// Signal numbers a run stops on (SIGINT, SIGTERM), as they are on every Unix.
 pub const STOP_SIGNALS: [(usize, &str); 2] = [(2, "SIGINT"), (15, "SIGTERM")];
 

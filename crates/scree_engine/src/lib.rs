@@ -9,11 +9,17 @@
 
 pub mod checkpoint;
 pub mod runner;
+pub mod time_step;
 
-pub use checkpoint::{CHECKPOINT_FILE, RunControl, checkpoint_config, read_checkpoint};
+pub use checkpoint::{
+    CHECKPOINT_FILE, RunControl, checkpoint_config, read_checkpoint, set_aside_damaged_checkpoint,
+};
 pub use runner::{
-    FAILURE_FILES, RunOptions, RunOutcome, SceneQuantity, SceneRunner, check_output_dir,
-    scene_runner, write_failure, write_json,
+    FAILURE_FILES, RunOptions, RunOutcome, SUMMARY_FILE, SceneQuantity, SceneRunner,
+    check_output_dir, run_scene, scene_runner, write_failure, write_json,
+};
+pub use time_step::{
+    AUTO_DT_SAFETY, DtSource, MIN_STEPS_PER_COLLISION, TimeStep, resolve_dt, time_step,
 };
 
 use bevy_ecs::prelude::*;
@@ -26,9 +32,6 @@ use scree_core::{
 };
 use scree_integrate::IntegrateNeeds;
 use scree_walls::{Walls, advance_walls, move_glued_particles};
-
-/// Fewest steps per collision that the time step may give (a stability bound).
-pub const MIN_STEPS_PER_COLLISION: Real = 10.0;
 
 /// A running simulation: the ECS world holding the state and the step schedule.
 pub struct Simulation {
@@ -45,29 +48,6 @@ pub struct Simulation {
     Resource, Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize,
 )]
 pub struct SampleInterval(pub u64);
-
-/// The time step of a config: `[time] dt`, or the scene's default; checked against the
-/// stability bound of [`MIN_STEPS_PER_COLLISION`] steps per collision at the scene's impact speed.
-pub fn resolve_dt(config: &SceneConfig) -> ConfigResult<Real> {
-    let dt = config
-        .time
-        .dt
-        .unwrap_or_else(|| config.scene.default_dt(config));
-    let limit = collision_time(config) / MIN_STEPS_PER_COLLISION;
-    ConfigError::check_range("time.dt", dt, Some((0.0, true)), Some((limit, false)), "s")
-        .map_err(|e| match e {
-            ConfigError::OutOfRange { key, value, allowed, unit } => ConfigError::OutOfRange {
-                key,
-                value,
-                allowed: format!(
-                    "{allowed}, i.e. at least {MIN_STEPS_PER_COLLISION} steps per particle-particle collision at {} m/s",
-                    format_number(config.scene.impact_speed(config))
-                ),
-                unit,
-            },
-            other => other,
-        })
-}
 
 /// Duration of a particle–particle collision of the configured spheres at the scene's impact
 /// speed, s.

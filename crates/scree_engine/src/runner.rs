@@ -111,6 +111,48 @@ pub fn scene_runner(config: &SceneConfig) -> Result<Box<dyn SceneRunner>, RunErr
     })
 }
 
+/// File name of a run's summary in its output folder.
+pub const SUMMARY_FILE: &str = "summary.json";
+
+/// Runs the scene of `config` through its kind's [`SceneRunner`] (see [`SceneRunner::run`]) and
+/// completes what it wrote with what the engine decided for the run: its summary gains
+/// `time_step` (the [`TimeStep`](crate::TimeStep): dt, how it was chosen, the bound it was
+/// checked against) and `warnings` (a forced time step above the bound), and `summary.json` is
+/// written again with them, atomically. The path `scree run` and `scree sweep` take.
+pub fn run_scene(
+    config: &SceneConfig,
+    checkpoint: Option<&Checkpoint>,
+    options: &RunOptions,
+) -> Result<RunOutcome, RunError> {
+    let runner = scene_runner(config)?;
+    let step = crate::time_step(config)?;
+    if let Some(w) = &step.warning {
+        tracing::warn!("{w}");
+    }
+    match runner.run(config, checkpoint, options)? {
+        RunOutcome::Finished {
+            mut summary,
+            headline,
+        } => {
+            let map = summary.as_object_mut().ok_or_else(|| {
+                RunError::Output(format!(
+                    "the `{}` scene's summary is not a JSON object",
+                    config.scene_type()
+                ))
+            })?;
+            let warnings: Vec<String> = step.warning.iter().cloned().collect();
+            map.insert(
+                "time_step".into(),
+                serde_json::to_value(&step).map_err(|e| RunError::Output(e.to_string()))?,
+            );
+            map.insert("warnings".into(), warnings.into());
+            write_json(&options.out_dir.join(SUMMARY_FILE), &summary)?;
+            Ok(RunOutcome::Finished { summary, headline })
+        }
+        stopped => Ok(stopped),
+    }
+}
+
 fn io_error(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
     move |e| RunError::Output(format!("cannot write {}: {e}", path.display()))
 }
