@@ -5,7 +5,7 @@
 //! `scree_config::load`. A scene that loads and is small builds its simulation without panicking.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 // Scene kinds and contact laws register through inventory: name their crates so none is dropped.
 use scree_plugins as _;
@@ -44,29 +44,9 @@ const HOSTILE: &[&str] = &[
     "1979-05-27T07:32:00Z",
 ];
 
-/// Every `*.toml` under `dir`, recursively, sorted.
-fn toml_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|e| e.expect("directory entry").path())
-        .collect();
-    entries.sort();
-    for path in entries {
-        if path.is_dir() {
-            toml_files(&path, out);
-        } else if path.extension().is_some_and(|x| x == "toml") {
-            out.push(path);
-        }
-    }
-}
-
-/// The shipped scene files' texts.
+/// The shipped scene files' texts (study files left out: they are no scenes).
 fn shipped() -> Vec<String> {
-    let mut files = Vec::new();
-    toml_files(
-        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs"),
-        &mut files,
-    );
+    let files = scree_tests::scene_files();
     assert!(files.len() >= 10, "configs/ holds {} files", files.len());
     files
         .iter()

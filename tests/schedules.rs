@@ -1,6 +1,7 @@
 //! The step schedule that each scene assembles: "model only what the scene requires".
 //!
-//! - Every scene file under `configs/` (walked recursively) must load and build, and the manifest
+//! - Every scene file under `configs/` (walked recursively; study files, with their top-level
+//!   `[study]` table, are left out) must load and build, and the manifest
 //!   of its schedule (`sim.manifest()`, what `scree schedule` prints) must match its insta
 //!   snapshot, named after the file's path (`schedules__impact__base_wall.snap` for
 //!   `configs/impact/base_wall.toml`). A file whose build takes more than 2 s is reported and
@@ -12,36 +13,17 @@
 //!   and what is integrated follows from what the installed kernels produce; a scene
 //!   without walls has no `compute_wall_forces`; `advance_walls` only when a wall's surface moves.
 
-use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use scree_core::StepSystems;
 use scree_engine::Simulation;
-use scree_tests::{config_file, configs_dir, scene};
-
-/// Every `.toml` file under `dir`, recursively, sorted.
-fn toml_files(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for entry in std::fs::read_dir(&d).unwrap_or_else(|e| panic!("{}: {e}", d.display())) {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if path.extension().is_some_and(|e| e == "toml") {
-                out.push(path);
-            }
-        }
-    }
-    out.sort();
-    out
-}
+use scree_tests::{config_file, configs_dir, scene, scene_files};
 
 #[test]
 fn every_config_builds_and_its_schedule_matches_its_snapshot() {
     let root = configs_dir();
     let mut covered = Vec::new();
-    let files = toml_files(&root);
+    let files = scene_files();
     for path in &files {
         let rel = path
             .strip_prefix(&root)
@@ -62,7 +44,10 @@ fn every_config_builds_and_its_schedule_matches_its_snapshot() {
         covered.push(rel);
     }
     for dir in ["impact", "box"] {
-        let all = toml_files(&root.join(dir));
+        let all: Vec<_> = files
+            .iter()
+            .filter(|f| f.starts_with(root.join(dir)))
+            .collect();
         assert!(!all.is_empty(), "configs/{dir} is empty");
         for f in all {
             let rel = f

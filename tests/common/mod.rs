@@ -59,6 +59,43 @@ pub fn configs_dir() -> std::path::PathBuf {
         .join("configs")
 }
 
+/// Every `*.toml` under `configs/`, recursively, sorted: scene files and study files.
+fn config_tomls() -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![configs_dir()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
+            let path = entry.expect("directory entry").path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.extension().is_some_and(|x| x == "toml") {
+                out.push(path);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Whether the file at `path` is a study file (a top-level `[study]` table) rather than a scene.
+fn is_study(path: &std::path::Path) -> bool {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    scree_sweep::is_study_file(&text)
+}
+
+/// Every scene file under `configs/`, recursively, sorted (study files left out).
+pub fn scene_files() -> Vec<std::path::PathBuf> {
+    config_tomls()
+        .into_iter()
+        .filter(|p| !is_study(p))
+        .collect()
+}
+
+/// Every study file under `configs/` (those with a top-level `[study]` table), sorted.
+pub fn study_files() -> Vec<std::path::PathBuf> {
+    config_tomls().into_iter().filter(|p| is_study(p)).collect()
+}
+
 /// Reads a file of `configs/` (relative to the workspace root).
 pub fn config_file(path: &str) -> String {
     let root = configs_dir().join(path);

@@ -200,6 +200,23 @@ enum Command {
         #[command(flatten)]
         scene: SceneArgs,
     },
+    /// Run a study: every case of a study file (a base scene and axes of overrides), each in
+    /// DIR/<case>/seed-<n>/, several at a time and resumably; write DIR/sweep.csv (cost,
+    /// metrics, differences from the reference next to its seed-to-seed spread) and
+    /// DIR/report.md with a plot of error against cost.
+    Sweep {
+        /// Study file (with a top-level `[study]` table).
+        study: PathBuf,
+        /// Output directory (default: out/<study name>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Runs at a time; each gets the threads / jobs worker threads.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
 }
 
 /// Prints a report as pretty JSON or as text.
@@ -229,7 +246,34 @@ fn stop_on_signals() -> Result<Arc<AtomicUsize>, RunError> {
     Ok(stop)
 }
 
-fn run(cli: Cli) -> Result<(), RunError> {
+/// What stops a command: a run's error (a refused config among them) or a sweep's.
+#[derive(Debug, thiserror::Error)]
+enum CliError {
+    #[error(transparent)]
+    Run(#[from] RunError),
+    #[error(transparent)]
+    Sweep(#[from] scree_sweep::SweepError),
+}
+
+impl From<ConfigError> for CliError {
+    fn from(e: ConfigError) -> Self {
+        CliError::Run(e.into())
+    }
+}
+
+impl CliError {
+    /// The number of the signal that stopped the command, if one did.
+    fn signal(&self) -> Option<usize> {
+        match self {
+            CliError::Run(RunError::Interrupted { signal, .. })
+            | CliError::Sweep(scree_sweep::SweepError::Interrupted { signal, .. }) => Some(*signal),
+            _ => None,
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<(), CliError> {
+    let threads = cli.threads;
     match cli.command {
         Command::Run {
             scene,
@@ -243,7 +287,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
             if let Some(phase) = &stop_after {
                 let phases = runner.stop_phases();
                 if !phases.contains(&phase.as_str()) {
-                    return Err(RunError::Output(if phases.is_empty() {
+                    return Err(CliError::Run(RunError::Output(if phases.is_empty() {
                         format!(
                             "`{}` scenes have no phases to stop after",
                             config.scene_type()
@@ -254,7 +298,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
                             config.scene_type(),
                             phases.join(", ")
                         )
-                    }));
+                    })));
                 }
             }
             let out_dir = match (out, &checkpoint, &scene.file) {
@@ -337,6 +381,37 @@ fn run(cli: Cli) -> Result<(), RunError> {
             let sim = scree_engine::Simulation::new(&scene.load()?)?;
             print!("{}", sim.manifest());
         }
+        Command::Sweep {
+            study,
+            out,
+            jobs,
+            quiet,
+        } => {
+            let study = scree_sweep::Study::load(&study)?;
+            let options = scree_sweep::SweepOptions {
+                out_dir: out.unwrap_or_else(|| PathBuf::from("out").join(&study.name)),
+                jobs,
+                threads: threads.unwrap_or_else(rayon::current_num_threads),
+                progress: !quiet,
+                stop: stop_on_signals()?,
+            };
+            let outcome = scree_sweep::sweep(&study, &options)?;
+            let failed = outcome
+                .runs
+                .iter()
+                .filter(|r| matches!(r.status, scree_sweep::RunStatus::Failed(_)))
+                .count();
+            println!(
+                "{} cases, {} runs ({} skipped, {failed} failed) in {:.1} s on {} job(s) of {} thread(s); results in {}",
+                outcome.rows.len(),
+                outcome.runs.len(),
+                outcome.runs.iter().filter(|r| r.skipped).count(),
+                outcome.wall_time_s,
+                jobs,
+                outcome.threads_per_run,
+                options.out_dir.display()
+            );
+        }
     }
     Ok(())
 }
@@ -367,13 +442,15 @@ pub fn main() -> ExitCode {
     // step are entered from inside it instead of waking a worker from outside each time.
     match pool.install(|| run(cli)) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e @ RunError::Interrupted { signal, .. }) => {
-            eprintln!("{e}");
-            ExitCode::from(128u8.saturating_add(signal as u8))
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(2)
-        }
+        Err(e) => match e.signal() {
+            Some(signal) => {
+                eprintln!("{e}");
+                ExitCode::from(128u8.saturating_add(signal as u8))
+            }
+            None => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
     }
 }

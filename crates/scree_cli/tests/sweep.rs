@@ -1,0 +1,288 @@
+//! `scree sweep` end to end, as a user drives it: a tiny study (two axes of two values on the
+//! small drum with short phases, a reference of three seeds) stopped by SIGTERM in its second
+//! run and swept again skips the finished run, resumes the interrupted one from its checkpoint
+//! and writes the same table as a sweep that ran straight through; `sweep.csv` has its columns
+//! and the reference differs from itself by zero; a study that changed under a finished sweep,
+//! and a case above the time-step guard that is not forced, are refused before anything runs.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn scree() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_scree"));
+    c.env("RUST_LOG", "info");
+    c
+}
+
+fn fresh_dir(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The study: the small drum with the short phases of the resume tests (about 7 s a run on
+/// one core), its time step doubled on one axis and its rolling friction off on the other.
+fn study_text(coarse_dt: &str) -> String {
+    let drum = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/drum/small.toml");
+    format!(
+        r#"[study]
+scene = "{}"
+seeds = [1]
+reference_seeds = [1, 2, 3]
+set = ["run.settle_time=0.15", "run.spin_up_revolutions=0.25", "run.revolutions=0.25", "run.sample_revolutions=0.75"]
+
+[[axis]]
+name = "dt"
+[[axis.value]]
+name = "file"
+[[axis.value]]
+name = "coarse"
+set = ["time.dt={coarse_dt}"]
+
+[[axis]]
+name = "rolling"
+[[axis.value]]
+name = "on"
+[[axis.value]]
+name = "off"
+set = ["contact.rolling_friction=0.0"]
+"#,
+        drum.display()
+    )
+}
+
+/// Writes the study into `dir` and returns its path.
+fn write_study(dir: &Path, text: &str) -> PathBuf {
+    let path = dir.join("tiny.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// `scree sweep STUDY --out OUT --jobs 1 --threads 1 --quiet`.
+fn sweep(study: &Path, out: &Path) -> Command {
+    let mut c = scree();
+    c.args(["--threads", "1", "sweep"])
+        .arg(study)
+        .arg("--out")
+        .arg(out)
+        .args(["--jobs", "1", "--quiet"]);
+    c
+}
+
+/// The rows of a `sweep.csv` as (header, rows of fields); no field of this study holds a comma.
+fn table(out: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let mut lines = text
+        .lines()
+        .map(|l| l.split(',').map(String::from).collect());
+    (lines.next().unwrap(), lines.collect())
+}
+
+/// Columns that measure the machine rather than the physics.
+const TIMING: [&str; 4] = [
+    "wall_time_s",
+    "wall_s_per_simulated_s",
+    "particle_steps_per_s",
+    "speedup",
+];
+
+#[test]
+fn a_tiny_sweep_interrupted_mid_case_resumes_to_the_same_table() {
+    let dir = fresh_dir("sweep");
+    let study = write_study(&dir, &study_text("3e-5"));
+    let straight_out = dir.join("straight");
+    let straight = std::thread::spawn({
+        let (study, out) = (study.clone(), straight_out.clone());
+        move || sweep(&study, &out).output().expect("scree starts")
+    });
+
+    // Stopped in the sampling window of the second run (the reference's second seed).
+    let out = dir.join("interrupted");
+    let mut child = sweep(&study, &out)
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("scree starts");
+    let mut log = String::new();
+    for line in BufReader::new(child.stderr.take().unwrap()).lines() {
+        let line = line.unwrap();
+        log.push_str(&line);
+        log.push('\n');
+        if line.contains("reference/seed-2/checkpoint") && line.contains("(sampling, step 0 of") {
+            std::thread::sleep(std::time::Duration::from_millis(500));
+            let pid = child.id().to_string();
+            assert!(
+                Command::new("kill")
+                    .args(["-TERM", &pid])
+                    .status()
+                    .unwrap()
+                    .success()
+            );
+        }
+    }
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(128 + 15), "{log}");
+    assert!(
+        log.contains("stopped by SIGTERM") && log.contains("run the same `scree sweep` again"),
+        "{log}"
+    );
+    let first = out.join("reference/seed-1/summary.json");
+    let finished_at = std::fs::metadata(&first).unwrap().modified().unwrap();
+    assert!(!out.join("reference/seed-2/summary.json").exists());
+    assert!(out.join("reference/seed-2/checkpoint").exists());
+    assert!(!out.join("sweep.csv").exists());
+
+    let resumed = sweep(&study, &out).output().unwrap();
+    let log = stderr(&resumed);
+    assert!(resumed.status.success(), "{log}");
+    assert!(
+        log.contains("reference seed 1: finished before, skipped")
+            && log.contains("reference seed 2: resuming from its checkpoint"),
+        "{log}"
+    );
+    assert_eq!(
+        std::fs::metadata(&first).unwrap().modified().unwrap(),
+        finished_at,
+        "the finished run was run again"
+    );
+
+    let straight = straight.join().unwrap();
+    assert!(straight.status.success(), "{}", stderr(&straight));
+    let (header, rows) = table(&out);
+    let (straight_header, straight_rows) = table(&straight_out);
+    assert_eq!(header, straight_header);
+    let expected = [
+        "case",
+        "axis_dt",
+        "axis_rolling",
+        "overrides",
+        "force",
+        "seeds",
+        "status",
+        "finished",
+        "threads",
+        "jobs",
+        "steps",
+        "simulated_time_s",
+        "wall_time_s",
+        "wall_s_per_simulated_s",
+        "particle_steps_per_s",
+        "speedup",
+        "angle_deg",
+        "angle_sd_deg",
+        "thickness_d",
+        "thickness_sd_d",
+        "surface_velocity_wr",
+        "surface_velocity_sd_wr",
+        "field_spread_pct",
+        "steady",
+        "bed_slips",
+        "d_angle_deg",
+        "noise_angle_deg",
+        "d_thickness_d",
+        "noise_thickness_d",
+        "d_surface_velocity_pct",
+        "noise_surface_velocity_pct",
+        "field_l2_pct",
+        "noise_field_l2_pct",
+    ];
+    assert_eq!(header, expected);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let cases: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(cases, ["reference", "dt-coarse", "rolling-off"]);
+    for (row, straight_row) in rows.iter().zip(&straight_rows) {
+        for (k, name) in header.iter().enumerate() {
+            if !TIMING.contains(&name.as_str()) {
+                assert_eq!(row[k], straight_row[k], "{}: `{name}` differs", row[0]);
+            }
+        }
+        assert_eq!(row[col("status")], "ok");
+        assert_eq!((&*row[col("threads")], &*row[col("jobs")]), ("1", "1"));
+    }
+
+    // The reference against itself: zero, beside a noise floor that is not.
+    let reference = &rows[0];
+    assert_eq!(reference[col("seeds")], "1 2 3");
+    for d in [
+        "d_angle_deg",
+        "d_thickness_d",
+        "d_surface_velocity_pct",
+        "field_l2_pct",
+    ] {
+        assert_eq!(reference[col(d)].parse::<f64>().unwrap(), 0.0, "{d}");
+    }
+    for n in [
+        "noise_angle_deg",
+        "noise_thickness_d",
+        "noise_surface_velocity_pct",
+        "noise_field_l2_pct",
+    ] {
+        assert!(reference[col(n)].parse::<f64>().unwrap() > 0.0, "{n}");
+    }
+    assert_eq!(reference[col("speedup")].parse::<f64>().unwrap(), 1.0);
+    // The other cases differ, and the coarse step costs fewer steps.
+    for row in &rows[1..] {
+        assert!(row[col("field_l2_pct")].parse::<f64>().unwrap() > 0.0);
+        assert_eq!(row[col("angle_sd_deg")], "", "one seed has no spread");
+    }
+    let steps = |r: &Vec<String>| r[col("steps")].parse::<u64>().unwrap();
+    assert!(steps(&rows[1]) < steps(reference));
+    assert_eq!(rows[2][col("overrides")], "contact.rolling_friction=0.0");
+
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("| dt-coarse |") && report.contains("error_vs_cost.png"));
+    let png = std::fs::read(out.join("error_vs_cost.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+
+    // Swept a third time, nothing runs.
+    let again = sweep(&study, &out).output().unwrap();
+    let text = String::from_utf8_lossy(&again.stdout);
+    assert!(
+        again.status.success() && text.contains("5 runs (5 skipped, 0 failed)"),
+        "{text}{}",
+        stderr(&again)
+    );
+
+    // A study that changed under the finished sweep is refused before anything runs.
+    write_study(&dir, &study_text("2.5e-5"));
+    let changed = sweep(&study, &out).output().unwrap();
+    let e = stderr(&changed);
+    assert_eq!(changed.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("dt-coarse/seed-1") && e.contains("another config"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_case_above_the_time_step_guard_must_be_forced() {
+    let dir = fresh_dir("sweep_guard");
+    let study = write_study(&dir, &study_text("6e-5"));
+    let out = dir.join("out");
+    let refused = sweep(&study, &out).output().unwrap();
+    let e = stderr(&refused);
+    assert_eq!(refused.status.code(), Some(2), "{e}");
+    for part in [
+        "case `dt-coarse` (seed 1)",
+        "`time.dt` = 6e-5 is out of range",
+        "the recommended time step is 9.74e-6 s",
+        "`force = true` on the axis value",
+    ] {
+        assert!(e.contains(part), "`{e}` lacks `{part}`");
+    }
+    assert!(!out.exists(), "the sweep wrote before refusing");
+    // Three seeds at least for the reference.
+    let text =
+        study_text("3e-5").replace("reference_seeds = [1, 2, 3]", "reference_seeds = [1, 2]");
+    let refused = sweep(&write_study(&dir, &text), &out).output().unwrap();
+    let e = stderr(&refused);
+    assert!(
+        e.contains("study.reference_seeds") && e.contains("at least 3"),
+        "{e}"
+    );
+}

@@ -1,0 +1,382 @@
+//! `sweep.csv`: one row per case, its cost, its metrics and its differences from the reference,
+//! each difference next to the reference's seed-to-seed spread.
+//!
+//! A case's metric is the mean over its finished seeds; its spread is their sample standard
+//! deviation (n − 1 in the denominator; empty for one seed). Differences are the case's mean
+//! less the reference's: the angle of repose in degrees, the flowing-layer thickness in mean
+//! particle diameters d, the surface velocity in percent of the reference's, and the velocity
+//! field's relative L2 difference in percent ([`Field::relative_l2`]). The noise floor next to
+//! each is the reference's own spread over its seeds, in the same unit (the surface velocity's
+//! in percent of its mean, the field's by [`Field::seed_spread`]). Costs are means over the
+//! case's seeds.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use scree_core::Real;
+use scree_scene_drum::run::DrumSummary;
+
+use crate::execute::read_summary;
+use crate::{Case, Field, RunRecord, RunStatus, Study, SweepError};
+
+/// File name of the table in the sweep's folder.
+pub const CSV_FILE: &str = "sweep.csv";
+
+/// A metric over a case's seeds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stat {
+    /// Mean over the seeds, in the metric's unit.
+    pub mean: Real,
+    /// Sample standard deviation over the seeds, in the metric's unit (`None` for one seed).
+    pub sd: Option<Real>,
+}
+
+impl Stat {
+    /// The mean and sample standard deviation of the finite `values`; `None` without any.
+    pub fn of(values: impl IntoIterator<Item = Real>) -> Option<Self> {
+        let v: Vec<Real> = values.into_iter().filter(|x| x.is_finite()).collect();
+        if v.is_empty() {
+            return None;
+        }
+        let n = v.len() as Real;
+        let mean = v.iter().sum::<Real>() / n;
+        let sd = (v.len() > 1)
+            .then(|| (v.iter().map(|x| (x - mean).powi(2)).sum::<Real>() / (n - 1.0)).sqrt());
+        Some(Self { mean, sd })
+    }
+}
+
+/// What a case cost, as means over its finished seeds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cost {
+    /// Steps of a run.
+    pub steps: u64,
+    /// Simulated time of a run, s.
+    pub simulated_time_s: Real,
+    /// Wall-clock time of a run, s.
+    pub wall_time_s: Real,
+    /// Wall-clock seconds per simulated second, dimensionless.
+    pub wall_s_per_simulated_s: Real,
+    /// Particle-steps per wall-clock second, 1/s.
+    pub particle_steps_per_s: Real,
+    /// The reference's wall seconds per simulated second over this case's, dimensionless.
+    pub speedup: Option<Real>,
+}
+
+/// A case's differences from the reference, each with the reference's seed-to-seed spread.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Differences {
+    /// Angle of repose, case − reference, degrees.
+    pub angle_deg: Option<Real>,
+    /// The reference's sample standard deviation of the angle, degrees.
+    pub noise_angle_deg: Option<Real>,
+    /// Flowing-layer thickness, case − reference, mean diameters.
+    pub thickness_d: Option<Real>,
+    /// The reference's sample standard deviation of the thickness, mean diameters.
+    pub noise_thickness_d: Option<Real>,
+    /// Surface velocity, (case − reference) / reference, percent.
+    pub surface_velocity_pct: Option<Real>,
+    /// The reference's sample standard deviation of the surface velocity over its mean, percent.
+    pub noise_surface_velocity_pct: Option<Real>,
+    /// Relative L2 difference of the velocity field, percent.
+    pub field_l2_pct: Option<Real>,
+    /// The reference's field spread over its seeds, percent.
+    pub noise_field_l2_pct: Option<Real>,
+}
+
+/// One row of `sweep.csv`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseRow {
+    /// The case.
+    pub case: Case,
+    /// `ok` (every seed finished), `partial` (some failed) or `failed` (none finished).
+    pub status: &'static str,
+    /// Seeds that finished.
+    pub finished: usize,
+    /// The failed seeds' errors.
+    pub errors: Vec<(u64, String)>,
+    /// Threads of each run.
+    pub threads: usize,
+    /// Runs at a time in this sweep.
+    pub jobs: usize,
+    /// What it cost (`None` when no seed finished).
+    pub cost: Option<Cost>,
+    /// Dynamic angle of repose, degrees.
+    pub angle_deg: Option<Stat>,
+    /// Flowing-layer thickness, mean diameters.
+    pub thickness_d: Option<Stat>,
+    /// Largest surface velocity over the wall speed ωR, dimensionless.
+    pub surface_velocity_wr: Option<Stat>,
+    /// The case's own field spread over its seeds, percent (`None` for one seed).
+    pub field_spread_pct: Option<Real>,
+    /// True when every finished seed passed the stationarity check.
+    pub steady: bool,
+    /// True when a finished seed's bed slipped along the shell.
+    pub bed_slips: bool,
+    /// Differences from the reference.
+    pub diff: Differences,
+}
+
+/// The finished runs of one case: summaries and fields.
+struct Finished {
+    summaries: Vec<DrumSummary>,
+    fields: Vec<Field>,
+}
+
+fn finished(runs: &[&RunRecord]) -> Result<Finished, SweepError> {
+    let mut out = Finished {
+        summaries: Vec::new(),
+        fields: Vec::new(),
+    };
+    for r in runs.iter().filter(|r| r.status == RunStatus::Finished) {
+        let summary = read_summary(&r.dir).ok_or_else(|| {
+            SweepError::Output(format!("{}: the summary cannot be read", r.dir.display()))
+        })?;
+        let path = r.dir.join("field.csv");
+        let field = Field::read(&path)
+            .map_err(|e| SweepError::Output(format!("{}: {e}", path.display())))?;
+        out.summaries.push(summary);
+        out.fields.push(field);
+    }
+    Ok(out)
+}
+
+/// The rows of `sweep.csv` for a study's `cases` (the reference first) from their `runs`, each
+/// run on `threads` threads, `jobs` at a time.
+pub fn case_rows(
+    cases: &[Case],
+    runs: &[RunRecord],
+    threads: usize,
+    jobs: usize,
+) -> Result<Vec<CaseRow>, SweepError> {
+    let per_case: Vec<Finished> = (0..cases.len())
+        .map(|k| finished(&runs.iter().filter(|r| r.case == k).collect::<Vec<_>>()))
+        .collect::<Result<_, _>>()?;
+    let reference = cases
+        .iter()
+        .position(|c| c.reference)
+        .map(|k| (&per_case[k], Field::mean(&per_case[k].fields)));
+    let metric = |f: &Finished, g: fn(&DrumSummary) -> Real| Stat::of(f.summaries.iter().map(g));
+    let angle = |s: &DrumSummary| s.dynamic_angle_of_repose_deg;
+    let thickness = |s: &DrumSummary| s.flowing_layer_thickness_over_d;
+    let velocity = |s: &DrumSummary| s.surface_velocity_over_wall_speed;
+    let cost = |f: &Finished| {
+        let mean =
+            |g: fn(&DrumSummary) -> Real| Stat::of(f.summaries.iter().map(g)).map(|s| s.mean);
+        Some(Cost {
+            steps: f.summaries.first()?.steps,
+            simulated_time_s: mean(|s| s.simulated_time_s)?,
+            wall_time_s: mean(|s| s.wall_time_s)?,
+            wall_s_per_simulated_s: mean(|s| s.wall_time_s / s.simulated_time_s)?,
+            particle_steps_per_s: mean(|s| s.particle_steps_per_s)?,
+            speedup: None,
+        })
+    };
+    let reference_cost = reference.as_ref().and_then(|(r, _)| cost(r));
+    let noise = reference.as_ref().map(|(r, _)| {
+        let sd = |g| metric(r, g).and_then(|s| s.sd);
+        (
+            sd(angle),
+            sd(thickness),
+            metric(r, velocity).and_then(|s| s.sd.map(|sd| 100.0 * sd / s.mean)),
+            Field::seed_spread(&r.fields).map(|x| 100.0 * x),
+        )
+    });
+    let rows = cases
+        .iter()
+        .zip(&per_case)
+        .enumerate()
+        .map(|(k, (case, f))| {
+            let errors: Vec<(u64, String)> = runs
+                .iter()
+                .filter(|r| r.case == k)
+                .filter_map(|r| match &r.status {
+                    RunStatus::Failed(e) => Some((r.seed, e.clone())),
+                    RunStatus::Finished => None,
+                })
+                .collect();
+            let (a, t, u) = (metric(f, angle), metric(f, thickness), metric(f, velocity));
+            let mut diff = Differences::default();
+            if let Some((r, r_field)) = &reference {
+                let d = |x: Option<Stat>, y: Option<Stat>| Some(x?.mean - y?.mean);
+                diff.angle_deg = d(a, metric(r, angle));
+                diff.thickness_d = d(t, metric(r, thickness));
+                diff.surface_velocity_pct = d(u, metric(r, velocity))
+                    .zip(metric(r, velocity))
+                    .map(|(d, r)| 100.0 * d / r.mean);
+                diff.field_l2_pct = Field::mean(&f.fields)
+                    .zip(r_field.as_ref())
+                    .and_then(|(a, b)| a.relative_l2(b))
+                    .map(|x| 100.0 * x);
+            }
+            if let Some((na, nt, nu, nf)) = noise {
+                diff.noise_angle_deg = na;
+                diff.noise_thickness_d = nt;
+                diff.noise_surface_velocity_pct = nu;
+                diff.noise_field_l2_pct = nf;
+            }
+            let mut cost = cost(f);
+            if let (Some(c), Some(r)) = (&mut cost, reference_cost) {
+                c.speedup = Some(r.wall_s_per_simulated_s / c.wall_s_per_simulated_s);
+            }
+            CaseRow {
+                case: case.clone(),
+                status: match (f.summaries.len(), errors.len()) {
+                    (0, _) => "failed",
+                    (_, 0) => "ok",
+                    _ => "partial",
+                },
+                finished: f.summaries.len(),
+                errors,
+                threads,
+                jobs,
+                cost,
+                angle_deg: a,
+                thickness_d: t,
+                surface_velocity_wr: u,
+                field_spread_pct: Field::seed_spread(&f.fields).map(|x| 100.0 * x),
+                steady: f.summaries.iter().all(|s| s.steady_state.steady),
+                bed_slips: f.summaries.iter().any(|s| s.shell.bed_slips),
+                diff,
+            }
+        })
+        .collect();
+    Ok(rows)
+}
+
+/// A CSV field, quoted when it holds a comma, a quote or a line break.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// A number in full precision, or an empty field.
+fn num(v: Option<Real>) -> String {
+    v.map_or(String::new(), |v| v.to_string())
+}
+
+/// The header of `sweep.csv` for `study`: the fixed columns with one `axis_<name>` column per
+/// axis after `case`.
+pub fn csv_header(study: &Study) -> Vec<String> {
+    let mut h = vec!["case".to_string()];
+    h.extend(study.axes.iter().map(|a| format!("axis_{}", a.name)));
+    h.extend(
+        [
+            "overrides",
+            "force",
+            "seeds",
+            "status",
+            "finished",
+            "threads",
+            "jobs",
+            "steps",
+            "simulated_time_s",
+            "wall_time_s",
+            "wall_s_per_simulated_s",
+            "particle_steps_per_s",
+            "speedup",
+            "angle_deg",
+            "angle_sd_deg",
+            "thickness_d",
+            "thickness_sd_d",
+            "surface_velocity_wr",
+            "surface_velocity_sd_wr",
+            "field_spread_pct",
+            "steady",
+            "bed_slips",
+            "d_angle_deg",
+            "noise_angle_deg",
+            "d_thickness_d",
+            "noise_thickness_d",
+            "d_surface_velocity_pct",
+            "noise_surface_velocity_pct",
+            "field_l2_pct",
+            "noise_field_l2_pct",
+        ]
+        .map(String::from),
+    );
+    h
+}
+
+/// The text of `sweep.csv`.
+pub fn csv_text(study: &Study, rows: &[CaseRow]) -> String {
+    let mut s = csv_header(study).join(",");
+    s.push('\n');
+    for r in rows {
+        let c = &r.case;
+        let cost = r.cost;
+        let stat = |x: Option<Stat>| [num(x.map(|s| s.mean)), num(x.and_then(|s| s.sd))];
+        let d = &r.diff;
+        let mut fields = vec![c.name.clone()];
+        fields.extend(c.values.iter().cloned());
+        fields.extend([
+            c.overrides.join("; "),
+            c.flags.force.to_string(),
+            c.seeds
+                .iter()
+                .map(u64::to_string)
+                .collect::<Vec<_>>()
+                .join(" "),
+            r.status.to_string(),
+            r.finished.to_string(),
+            r.threads.to_string(),
+            r.jobs.to_string(),
+            cost.map_or(String::new(), |c| c.steps.to_string()),
+            num(cost.map(|c| c.simulated_time_s)),
+            num(cost.map(|c| c.wall_time_s)),
+            num(cost.map(|c| c.wall_s_per_simulated_s)),
+            num(cost.map(|c| c.particle_steps_per_s)),
+            num(cost.and_then(|c| c.speedup)),
+        ]);
+        fields.extend(stat(r.angle_deg));
+        fields.extend(stat(r.thickness_d));
+        fields.extend(stat(r.surface_velocity_wr));
+        fields.extend([
+            num(r.field_spread_pct),
+            r.steady.to_string(),
+            r.bed_slips.to_string(),
+            num(d.angle_deg),
+            num(d.noise_angle_deg),
+            num(d.thickness_d),
+            num(d.noise_thickness_d),
+            num(d.surface_velocity_pct),
+            num(d.noise_surface_velocity_pct),
+            num(d.field_l2_pct),
+            num(d.noise_field_l2_pct),
+        ]);
+        let line: Vec<String> = fields.iter().map(|f| csv_field(f)).collect();
+        let _ = writeln!(s, "{}", line.join(","));
+    }
+    s
+}
+
+/// Writes `sweep.csv` to `path`, atomically.
+pub fn write_csv(path: &Path, study: &Study, rows: &[CaseRow]) -> Result<(), SweepError> {
+    scree_core::write_atomic(path, csv_text(study, rows).as_bytes())
+        .map_err(|e| SweepError::Output(format!("cannot write {}: {e}", path.display())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_spread_is_the_sample_standard_deviation() {
+        let s = Stat::of([1.0, 2.0, 3.0]).unwrap();
+        assert_eq!((s.mean, s.sd), (2.0, Some(1.0)));
+        assert_eq!(Stat::of([4.0]).unwrap().sd, None);
+        assert_eq!(Stat::of([Real::NAN]), None);
+    }
+
+    #[test]
+    fn fields_with_commas_or_quotes_are_quoted() {
+        assert_eq!(csv_field("a=1"), "a=1");
+        assert_eq!(
+            csv_field("contact={model=\"x\", k=1}"),
+            "\"contact={model=\"\"x\"\", k=1}\""
+        );
+    }
+}
