@@ -147,6 +147,20 @@ pub fn set_aside_damaged_checkpoint(source: &Path, out_dir: &Path) -> Result<(),
 /// Signal numbers a run stops on (SIGINT, SIGTERM), as they are on every Unix.
 pub const STOP_SIGNALS: [(usize, &str); 2] = [(2, "SIGINT"), (15, "SIGTERM")];
 
+/// The signal whose number a handler stored in `stop` (0: none), with its name.
+pub fn stop_signal(stop: &AtomicUsize) -> Option<(usize, &'static str)> {
+    match stop.load(Ordering::Relaxed) {
+        0 => None,
+        n => Some((
+            n,
+            STOP_SIGNALS
+                .iter()
+                .find(|s| s.0 == n)
+                .map_or("signal", |s| s.1),
+        )),
+    }
+}
+
 /// When a long run writes checkpoints, and whether it has been asked to stop.
 #[derive(Debug)]
 pub struct RunControl {
@@ -182,16 +196,7 @@ impl RunControl {
 
     /// The signal that asked the run to stop, if one did: its number and name.
     pub fn stop_requested(&self) -> Option<(usize, &'static str)> {
-        match self.stop.load(Ordering::Relaxed) {
-            0 => None,
-            n => Some((
-                n,
-                STOP_SIGNALS
-                    .iter()
-                    .find(|s| s.0 == n)
-                    .map_or("signal", |s| s.1),
-            )),
-        }
+        stop_signal(&self.stop)
     }
 
     /// True when a periodic checkpoint is due.

@@ -154,7 +154,7 @@ pub fn sweep(study: &Study, options: &SweepOptions) -> Result<SweepOutcome, Swee
     let start = Instant::now();
     let statuses = workers.run();
     let wall_time_s = start.elapsed().as_secs_f64();
-    if let Some((signal, name)) = stop_signal(&options.stop) {
+    if let Some((signal, name)) = scree_engine::checkpoint::stop_signal(&options.stop) {
         return Err(SweepError::Interrupted { signal, name });
     }
 
@@ -294,20 +294,6 @@ impl Workers<'_> {
             RunStatus::Failed(e) => tracing::warn!("{name} seed {}: failed: {e}", plan.seed),
         });
         Some(status)
-    }
-}
-
-/// The signal that asked the sweep to stop, if one did: its number and name.
-fn stop_signal(stop: &AtomicUsize) -> Option<(usize, &'static str)> {
-    match stop.load(Ordering::Relaxed) {
-        0 => None,
-        n => Some((
-            n,
-            scree_engine::checkpoint::STOP_SIGNALS
-                .iter()
-                .find(|s| s.0 == n)
-                .map_or("a signal", |s| s.1),
-        )),
     }
 }
 

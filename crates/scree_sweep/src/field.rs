@@ -75,16 +75,6 @@ impl Field {
         Self { cells, spacing }
     }
 
-    /// Number of occupied cells.
-    pub fn len(&self) -> usize {
-        self.cells.len()
-    }
-
-    /// True without occupied cells.
-    pub fn is_empty(&self) -> bool {
-        self.cells.is_empty()
-    }
-
     /// Whether `other` lies on the same grid: the same spacing, and cell centres at the same
     /// offset (to [`KEY_RESOLUTION`]).
     pub fn same_grid(&self, other: &Field) -> bool {
@@ -253,7 +243,7 @@ mod tests {
         assert!((spread - s).abs() < 1e-12, "{spread}");
         assert_eq!(Field::seed_spread(&seeds[..1]), None);
         let mean = Field::mean(&seeds).unwrap();
-        assert_eq!(mean.len(), 4);
+        assert_eq!(mean.cells.len(), 4);
         assert!(mean.relative_l2(&seeds[1]).unwrap() < 1e-15);
     }
 }

@@ -383,12 +383,6 @@ impl Study {
         Ok(())
     }
 
-    /// The reference case.
-    pub fn reference(&self) -> Case {
-        let choice: Vec<usize> = self.axes.iter().map(Axis::reference_index).collect();
-        self.case(&choice)
-    }
-
     /// Every case of the study, the reference first.
     pub fn cases(&self) -> Vec<Case> {
         let reference: Vec<usize> = self.axes.iter().map(Axis::reference_index).collect();
@@ -536,7 +530,6 @@ name = "on"
             (vec![5], vec![1, 2])
         );
         assert_eq!(cases[3].values, ["fine", "off"]);
-        assert_eq!(s.reference(), cases[0]);
     }
 
     #[test]
