@@ -53,16 +53,27 @@ struct SceneArgs {
     /// Override a config key: `--set key.path=value` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Run with a time step above the stability bound (10 steps per collision), with a warning
+    /// in the summary instead of a refusal.
+    #[arg(long)]
+    force: bool,
 }
 
 impl SceneArgs {
     /// Loads and checks the scene, logging its warnings.
     fn load(&self) -> Result<SceneConfig, ConfigError> {
-        let (config, warnings) = scree_config::load(&self.file, &self.set)?;
+        let (config, warnings) = self.load_with_warnings()?;
         for w in warnings {
             tracing::warn!("{w}");
         }
         Ok(config)
+    }
+
+    /// Loads and checks the scene, with `--force` applied; returns its warnings.
+    fn load_with_warnings(&self) -> Result<(SceneConfig, Vec<String>), ConfigError> {
+        let (mut config, warnings) = scree_config::load(&self.file, &self.set)?;
+        config.flags.force = self.force;
+        Ok((config, warnings))
     }
 }
 
@@ -90,6 +101,10 @@ struct SceneOrCheckpoint {
     /// keys the command lets change there.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Run with a time step above the stability bound (10 steps per collision), with a warning
+    /// in the summary instead of a refusal (needed again to resume such a run).
+    #[arg(long)]
+    force: bool,
 }
 
 impl SceneOrCheckpoint {
@@ -103,8 +118,9 @@ impl SceneOrCheckpoint {
         match (&self.file, &self.checkpoint) {
             (_, Some(path)) => {
                 let (checkpoint, file) = scree_engine::read_checkpoint(path)?;
-                let config =
+                let mut config =
                     scree_engine::checkpoint_config(&checkpoint, &self.set, allowed, purpose)?;
+                config.flags.force = self.force;
                 tracing::info!(
                     "{} holds step {} (t = {:.6} s; {})",
                     file.display(),
@@ -118,6 +134,7 @@ impl SceneOrCheckpoint {
                 SceneArgs {
                     file: file.clone(),
                     set: self.set.clone(),
+                    force: self.force,
                 }
                 .load()?,
                 None,
@@ -183,6 +200,23 @@ enum Command {
         #[command(flatten)]
         scene: SceneArgs,
     },
+    /// Run a study: every case of a study file (a base scene and axes of overrides), each in
+    /// DIR/<case>/seed-<n>/, several at a time and resumably; write DIR/sweep.csv (cost,
+    /// metrics, differences from the reference next to its seed-to-seed spread) and
+    /// DIR/report.md with a plot of error against cost.
+    Sweep {
+        /// Study file (with a top-level `[study]` table).
+        study: PathBuf,
+        /// Output directory (default: out/<study name>/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Runs at a time; each gets the threads / jobs worker threads.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
 }
 
 /// Prints a report as pretty JSON or as text.
@@ -201,25 +235,6 @@ fn print_report<R: serde::Serialize + std::fmt::Debug>(
     }
 }
 
-/// When a run resumes from another file (such as `checkpoint.prev`) into a folder whose own
-/// checkpoint cannot be read, moves that one to `checkpoint.damaged`: otherwise the run's first
-/// checkpoint would keep it as `checkpoint.prev`, in place of the good one resumed from.
-fn set_aside_damaged_checkpoint(source: &Path, out_dir: &Path) -> Result<(), RunError> {
-    let own = out_dir.join(scree_engine::CHECKPOINT_FILE);
-    if source == own || !own.exists() || Checkpoint::read(&own).is_ok() {
-        return Ok(());
-    }
-    let aside = own.with_file_name("checkpoint.damaged");
-    std::fs::rename(&own, &aside)
-        .map_err(|e| RunError::Output(format!("cannot move {} aside: {e}", own.display())))?;
-    tracing::warn!(
-        "{} cannot be read; moved it to {}",
-        own.display(),
-        aside.display()
-    );
-    Ok(())
-}
-
 /// A flag that SIGINT and SIGTERM set to their signal number, so that a run stops at the end of
 /// its step with a checkpoint instead of dying mid-step.
 fn stop_on_signals() -> Result<Arc<AtomicUsize>, RunError> {
@@ -231,7 +246,34 @@ fn stop_on_signals() -> Result<Arc<AtomicUsize>, RunError> {
     Ok(stop)
 }
 
-fn run(cli: Cli) -> Result<(), RunError> {
+/// What stops a command: a run's error (a refused config among them) or a sweep's.
+#[derive(Debug, thiserror::Error)]
+enum CliError {
+    #[error(transparent)]
+    Run(#[from] RunError),
+    #[error(transparent)]
+    Sweep(#[from] scree_sweep::SweepError),
+}
+
+impl From<ConfigError> for CliError {
+    fn from(e: ConfigError) -> Self {
+        CliError::Run(e.into())
+    }
+}
+
+impl CliError {
+    /// The number of the signal that stopped the command, if one did.
+    fn signal(&self) -> Option<usize> {
+        match self {
+            CliError::Run(RunError::Interrupted { signal, .. })
+            | CliError::Sweep(scree_sweep::SweepError::Interrupted { signal, .. }) => Some(*signal),
+            _ => None,
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<(), CliError> {
+    let threads = cli.threads;
     match cli.command {
         Command::Run {
             scene,
@@ -245,7 +287,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
             if let Some(phase) = &stop_after {
                 let phases = runner.stop_phases();
                 if !phases.contains(&phase.as_str()) {
-                    return Err(RunError::Output(if phases.is_empty() {
+                    return Err(CliError::Run(RunError::Output(if phases.is_empty() {
                         format!(
                             "`{}` scenes have no phases to stop after",
                             config.scene_type()
@@ -256,7 +298,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
                             config.scene_type(),
                             phases.join(", ")
                         )
-                    }));
+                    })));
                 }
             }
             let out_dir = match (out, &checkpoint, &scene.file) {
@@ -274,7 +316,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
                 stop_after,
             };
             if let Some((_, file)) = &checkpoint {
-                set_aside_damaged_checkpoint(file, &out_dir)?;
+                scree_engine::set_aside_damaged_checkpoint(file, &out_dir)?;
                 tracing::info!("resuming {} into {}", file.display(), out_dir.display());
             } else {
                 tracing::info!(
@@ -283,7 +325,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
                     out_dir.display()
                 );
             }
-            match runner.run(&config, checkpoint.as_ref().map(|c| &c.0), &options)? {
+            match scree_engine::run_scene(&config, checkpoint.as_ref().map(|c| &c.0), &options)? {
                 RunOutcome::Finished { summary, .. } if json => {
                     print_report(&summary, true, |_| String::new())
                 }
@@ -305,7 +347,7 @@ fn run(cli: Cli) -> Result<(), RunError> {
             json,
             no_calibration,
         } => {
-            let (config, warnings) = scree_config::load(&scene.file, &scene.set)?;
+            let (config, warnings) = scene.load_with_warnings()?;
             let report = check::check(&config, warnings, !no_calibration)?;
             print_report(&report, json, |r| r.to_string());
         }
@@ -339,6 +381,37 @@ fn run(cli: Cli) -> Result<(), RunError> {
             let sim = scree_engine::Simulation::new(&scene.load()?)?;
             print!("{}", sim.manifest());
         }
+        Command::Sweep {
+            study,
+            out,
+            jobs,
+            quiet,
+        } => {
+            let study = scree_sweep::Study::load(&study)?;
+            let options = scree_sweep::SweepOptions {
+                out_dir: out.unwrap_or_else(|| PathBuf::from("out").join(&study.name)),
+                jobs,
+                threads: threads.unwrap_or_else(rayon::current_num_threads),
+                progress: !quiet,
+                stop: stop_on_signals()?,
+            };
+            let outcome = scree_sweep::sweep(&study, &options)?;
+            let failed = outcome
+                .runs
+                .iter()
+                .filter(|r| matches!(r.status, scree_sweep::RunStatus::Failed(_)))
+                .count();
+            println!(
+                "{} cases, {} runs ({} skipped, {failed} failed) in {:.1} s on {} job(s) of {} thread(s); results in {}",
+                outcome.rows.len(),
+                outcome.runs.len(),
+                outcome.runs.iter().filter(|r| r.skipped).count(),
+                outcome.wall_time_s,
+                jobs,
+                outcome.threads_per_run,
+                options.out_dir.display()
+            );
+        }
     }
     Ok(())
 }
@@ -369,13 +442,15 @@ pub fn main() -> ExitCode {
     // step are entered from inside it instead of waking a worker from outside each time.
     match pool.install(|| run(cli)) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e @ RunError::Interrupted { signal, .. }) => {
-            eprintln!("{e}");
-            ExitCode::from(128u8.saturating_add(signal as u8))
-        }
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(2)
-        }
+        Err(e) => match e.signal() {
+            Some(signal) => {
+                eprintln!("{e}");
+                ExitCode::from(128u8.saturating_add(signal as u8))
+            }
+            None => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
     }
 }

@@ -125,8 +125,41 @@ pub fn read_checkpoint(path: &Path) -> Result<(Checkpoint, PathBuf), RunError> {
     }
 }
 
+/// When a run resumes from another file (such as `checkpoint.prev`) into a folder whose own
+/// checkpoint cannot be read, moves that one to `checkpoint.damaged`: otherwise the run's first
+/// checkpoint would keep it as `checkpoint.prev`, in place of the good one resumed from.
+pub fn set_aside_damaged_checkpoint(source: &Path, out_dir: &Path) -> Result<(), RunError> {
+    let own = out_dir.join(CHECKPOINT_FILE);
+    if source == own || !own.exists() || Checkpoint::read(&own).is_ok() {
+        return Ok(());
+    }
+    let aside = own.with_file_name("checkpoint.damaged");
+    std::fs::rename(&own, &aside)
+        .map_err(|e| RunError::Output(format!("cannot move {} aside: {e}", own.display())))?;
+    tracing::warn!(
+        "{} cannot be read; moved it to {}",
+        own.display(),
+        aside.display()
+    );
+    Ok(())
+}
+
 /// Signal numbers a run stops on (SIGINT, SIGTERM), as they are on every Unix.
 pub const STOP_SIGNALS: [(usize, &str); 2] = [(2, "SIGINT"), (15, "SIGTERM")];
+
+/// The signal whose number a handler stored in `stop` (0: none), with its name.
+pub fn stop_signal(stop: &AtomicUsize) -> Option<(usize, &'static str)> {
+    match stop.load(Ordering::Relaxed) {
+        0 => None,
+        n => Some((
+            n,
+            STOP_SIGNALS
+                .iter()
+                .find(|s| s.0 == n)
+                .map_or("signal", |s| s.1),
+        )),
+    }
+}
 
 /// When a long run writes checkpoints, and whether it has been asked to stop.
 #[derive(Debug)]
@@ -163,16 +196,7 @@ impl RunControl {
 
     /// The signal that asked the run to stop, if one did: its number and name.
     pub fn stop_requested(&self) -> Option<(usize, &'static str)> {
-        match self.stop.load(Ordering::Relaxed) {
-            0 => None,
-            n => Some((
-                n,
-                STOP_SIGNALS
-                    .iter()
-                    .find(|s| s.0 == n)
-                    .map_or("signal", |s| s.1),
-            )),
-        }
+        stop_signal(&self.stop)
     }
 
     /// True when a periodic checkpoint is due.
