@@ -35,7 +35,7 @@ fn config_file(path: &str) -> String {
     std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()))
 }
 
-/// `scree impact` of a scene text with overrides.
+/// The impact of a scene text with overrides, as `scree run` measures it.
 fn impact(text: &str, overrides: &[&str]) -> ImpactReport {
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let (config, _) = scree_config::SceneConfig::from_toml(text, &overrides)
