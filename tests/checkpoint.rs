@@ -188,3 +188,27 @@ fn a_checkpoint_just_before_a_resort_resumes_bitwise() {
         }
     }
 }
+
+#[test]
+fn a_resumed_drum_with_a_rough_shell_is_bitwise_the_uninterrupted_one() {
+    // The periodic slice with its glued layer turning: the glued spheres' positions and the
+    // pair histories of the free spheres resting on them carry across the checkpoint.
+    let config = scene(&config_file("drum/slice_rough.toml"), &[]);
+    let mut straight = turning_drum(&config);
+    straight.run(6000);
+    let mut before = turning_drum(&config);
+    before.run(3000);
+    let p = before.particles();
+    assert_eq!(p.len() - p.free_count(), 236, "glued spheres");
+    let mut after = resumed(&before, &config);
+    after.run(3000);
+    let (a, b) = (
+        capture_state(&after.world).unwrap(),
+        capture_state(&straight.world).unwrap(),
+    );
+    assert_eq!(a.len(), b.len());
+    for ((name, x), (other, y)) in a.iter().zip(&b) {
+        assert_eq!(name, other);
+        assert!(x == y, "`{name}` differs after the restart");
+    }
+}
