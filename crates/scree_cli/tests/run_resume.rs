@@ -4,9 +4,13 @@
 //! an output folder that cannot be written are refused with a clear error before any step;
 //! `scree bench --from` times a saved state at another time step.
 
-use std::io::{BufRead, BufReader};
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Output};
+use std::time::Duration;
+
+use common::stop_with_sigterm_when;
 
 use scree_checkpoint::Checkpoint;
 
@@ -90,24 +94,12 @@ fn a_run_stopped_by_sigterm_while_sampling_resumes_to_the_same_metrics() {
     });
 
     let dir = fresh_dir("interrupted");
-    let mut child = run_args(&dir, &[])
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("scree starts");
-    let mut log = String::new();
-    for line in BufReader::new(child.stderr.take().unwrap()).lines() {
-        let line = line.unwrap();
-        log.push_str(&line);
-        log.push('\n');
-        if line.contains("(sampling, step 0 of") {
-            // A checkpoint at the opening of the window: the run is now sampling.
-            std::thread::sleep(std::time::Duration::from_millis(800));
-            let pid = child.id().to_string();
-            let killed = Command::new("kill").args(["-TERM", &pid]).status().unwrap();
-            assert!(killed.success());
-        }
-    }
-    let status = child.wait().unwrap();
+    // A checkpoint at the opening of the window: the run is now sampling.
+    let (status, log) = stop_with_sigterm_when(
+        run_args(&dir, &[]),
+        |line| line.contains("(sampling, step 0 of"),
+        Duration::from_millis(800),
+    );
     assert_eq!(status.code(), Some(128 + 15), "{log}");
     assert!(
         log.contains("stopped by SIGTERM") && log.contains("resume with `scree run --resume"),
@@ -356,29 +348,11 @@ fn a_box_and_an_impact_run_through_scree_run_and_a_stopped_box_resumes_to_the_sa
     assert!(straight.status.success(), "{}", stderr(&straight));
 
     let dir = fresh_dir("box_interrupted");
-    let mut child = box_args(&dir, &["--set", "output.checkpoint_wall_interval=0.2"])
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("scree starts");
-    let mut log = String::new();
-    let mut killed = false;
-    for line in BufReader::new(child.stderr.take().unwrap()).lines() {
-        let line = line.unwrap();
-        log.push_str(&line);
-        log.push('\n');
-        if !killed && line.contains("checkpoint ") && line.contains("(step ") {
-            let pid = child.id().to_string();
-            assert!(
-                Command::new("kill")
-                    .args(["-TERM", &pid])
-                    .status()
-                    .unwrap()
-                    .success()
-            );
-            killed = true;
-        }
-    }
-    let status = child.wait().unwrap();
+    let (status, log) = stop_with_sigterm_when(
+        box_args(&dir, &["--set", "output.checkpoint_wall_interval=0.2"]),
+        |line| line.contains("checkpoint ") && line.contains("(step "),
+        Duration::ZERO,
+    );
     assert_eq!(status.code(), Some(128 + 15), "{log}");
     assert!(!dir.join("summary.json").exists());
     let mut resume = scree();

@@ -5,9 +5,13 @@
 //! and the reference differs from itself by zero; a study that changed under a finished sweep,
 //! and a case above the time-step guard that is not forced, are refused before anything runs.
 
-use std::io::{BufRead, BufReader};
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Output};
+use std::time::Duration;
+
+use common::stop_with_sigterm_when;
 
 fn scree() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_scree"));
@@ -104,28 +108,13 @@ fn a_tiny_sweep_interrupted_mid_case_resumes_to_the_same_table() {
 
     // Stopped in the sampling window of the second run (the reference's second seed).
     let out = dir.join("interrupted");
-    let mut child = sweep(&study, &out)
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("scree starts");
-    let mut log = String::new();
-    for line in BufReader::new(child.stderr.take().unwrap()).lines() {
-        let line = line.unwrap();
-        log.push_str(&line);
-        log.push('\n');
-        if line.contains("reference/seed-2/checkpoint") && line.contains("(sampling, step 0 of") {
-            std::thread::sleep(std::time::Duration::from_millis(500));
-            let pid = child.id().to_string();
-            assert!(
-                Command::new("kill")
-                    .args(["-TERM", &pid])
-                    .status()
-                    .unwrap()
-                    .success()
-            );
-        }
-    }
-    let status = child.wait().unwrap();
+    let (status, log) = stop_with_sigterm_when(
+        sweep(&study, &out),
+        |line| {
+            line.contains("reference/seed-2/checkpoint") && line.contains("(sampling, step 0 of")
+        },
+        Duration::from_millis(500),
+    );
     assert_eq!(status.code(), Some(128 + 15), "{log}");
     assert!(
         log.contains("stopped by SIGTERM") && log.contains("run the same `scree sweep` again"),
