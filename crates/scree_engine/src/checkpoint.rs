@@ -209,6 +209,22 @@ impl RunControl {
         self.path.as_deref()
     }
 
+    /// The end of a run stopped by signal `signal` (`name`): writes `checkpoint` (when
+    /// checkpoints are written) and returns the error that says where the run stopped and how to
+    /// resume it (or the write's error).
+    pub fn stop(&mut self, checkpoint: &Checkpoint, signal: usize, name: &'static str) -> RunError {
+        if let Err(e) = self.write(checkpoint) {
+            return e;
+        }
+        RunError::Interrupted {
+            signal,
+            name,
+            step: checkpoint.step,
+            time: checkpoint.time,
+            checkpoint: self.path().map(Path::to_path_buf),
+        }
+    }
+
     /// Writes `checkpoint` (when checkpoints are written) and restarts the interval.
     pub fn write(&mut self, checkpoint: &Checkpoint) -> Result<(), RunError> {
         let Some(path) = &self.path else {

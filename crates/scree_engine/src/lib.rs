@@ -16,7 +16,7 @@ pub use checkpoint::{
 };
 pub use runner::{
     FAILURE_FILES, RunOptions, RunOutcome, SUMMARY_FILE, SceneQuantity, SceneRunner,
-    check_output_dir, run_scene, scene_runner, write_failure, write_json,
+    check_output_dir, io_error, run_scene, scene_runner, write_failure, write_json,
 };
 pub use time_step::{
     AUTO_DT_SAFETY, DtSource, MIN_STEPS_PER_COLLISION, TimeStep, resolve_dt, time_step,

@@ -69,8 +69,9 @@ pub struct SceneQuantity {
 #[typetag::serde(tag = "type")]
 pub trait SceneRunner: fmt::Debug + Send + Sync {
     /// Runs the scene from its initial state, or from `checkpoint` (a state of an earlier run of
-    /// the same config), into `options.out_dir`: at least `summary.json` there, written
-    /// atomically, plus whatever else the kind writes. An output folder that cannot be written
+    /// the same config), into `options.out_dir`, writing whatever files the kind writes besides
+    /// its summary, and returns the summary: [`run_scene`] completes it and writes it as
+    /// `summary.json`, once, after every other output. An output folder that cannot be written
     /// is an error before anything is simulated.
     fn run(
         &self,
@@ -115,10 +116,10 @@ pub fn scene_runner(config: &SceneConfig) -> Result<Box<dyn SceneRunner>, RunErr
 pub const SUMMARY_FILE: &str = "summary.json";
 
 /// Runs the scene of `config` through its kind's [`SceneRunner`] (see [`SceneRunner::run`]) and
-/// completes what it wrote with what the engine decided for the run: its summary gains
-/// `time_step` (the [`TimeStep`](crate::TimeStep): dt, how it was chosen, the bound it was
-/// checked against) and `warnings` (a forced time step above the bound), and `summary.json` is
-/// written again with them, atomically. The path `scree run` and `scree sweep` take.
+/// writes its summary as `summary.json`, atomically and last, with what the engine decided for
+/// the run: `time_step` (the [`TimeStep`](crate::TimeStep): dt, how it was chosen, the bound it
+/// was checked against) and `warnings` (a forced time step above the bound). The path
+/// `scree run` and `scree sweep` take.
 pub fn run_scene(
     config: &SceneConfig,
     checkpoint: Option<&Checkpoint>,
@@ -153,7 +154,8 @@ pub fn run_scene(
     }
 }
 
-fn io_error(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
+/// The error of a failed write of `path`, naming it.
+pub fn io_error(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
     move |e| RunError::Output(format!("cannot write {}: {e}", path.display()))
 }
 

@@ -25,7 +25,7 @@ use scree_config::SceneConfig;
 use scree_core::{Particles, Real, SimClock, Vec3, format_number};
 use scree_engine::{
     CHECKPOINT_FILE, FAILURE_FILES, RunControl, RunError, RunOptions, RunOutcome, SceneQuantity,
-    SceneRunner, Simulation, check_output_dir, rayleigh_time, write_json,
+    SceneRunner, Simulation, check_output_dir, io_error, rayleigh_time,
 };
 use serde::{Deserialize, Serialize};
 
@@ -610,17 +610,9 @@ impl<'a> DrumRun<'a> {
 
     /// Saves the state after a stop request and says how to resume.
     fn interrupted(&mut self, signal: usize, name: &'static str) -> RunError {
-        let clock = self.sim.clock();
-        let checkpoint = match self.write_checkpoint() {
-            Ok(()) => self.control.path().map(Path::to_path_buf),
-            Err(e) => return e,
-        };
-        RunError::Interrupted {
-            signal,
-            name,
-            step: clock.step,
-            time: clock.time,
-            checkpoint,
+        match self.sim.checkpoint(self.config, self.describe_progress()) {
+            Ok(checkpoint) => self.control.stop(&checkpoint, signal, name),
+            Err(e) => e,
         }
     }
 
@@ -818,18 +810,14 @@ pub fn rotating_state(drum: &DrumScene, config: &SceneConfig) -> Result<Simulati
     Ok(run.sim)
 }
 
-fn io_error(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
-    move |e| RunError::Output(format!("cannot write {}: {e}", path.display()))
-}
-
 /// The phases `--stop-after` may name.
 const STOP_PHASES: [DrumPhase; 3] = [DrumPhase::Settle, DrumPhase::SpinUp, DrumPhase::Approach];
 
 #[typetag::serde(name = "drum")]
 impl SceneRunner for DrumScene {
-    /// Runs the drum through all its phases (or up to `options.stop_after`) and writes
-    /// `summary.json`, `field.csv`, `profile.csv`, `field.png` and `profile.png` to
-    /// `options.out_dir`, with checkpoints in `<out_dir>/checkpoint`. From a checkpoint, the run
+    /// Runs the drum through all its phases (or up to `options.stop_after`), writes
+    /// `field.csv`, `profile.csv`, `field.png` and `profile.png` to `options.out_dir` and returns
+    /// its [`DrumSummary`], with checkpoints in `<out_dir>/checkpoint`. From a checkpoint, the run
     /// goes on as it would have without the stop: the same state after every step, the same
     /// outputs.
     fn run(
@@ -952,13 +940,7 @@ fn drive(mut run: DrumRun, options: &RunOptions, last: DrumPhase) -> Result<RunO
         }),
         Ok(Some((summary, analysis))) => {
             let sampler = run.sim.world.resource::<DrumSampler>();
-            write_outputs(
-                &options.out_dir,
-                &summary,
-                &analysis,
-                &sampler.field,
-                run.drum,
-            )?;
+            write_outputs(&options.out_dir, &analysis, &sampler.field, run.drum)?;
             Ok(RunOutcome::Finished {
                 summary: serde_json::to_value(&summary)
                     .map_err(|e| RunError::Output(e.to_string()))?,
@@ -987,16 +969,16 @@ fn write_failure(dir: &Path, error: &RunError, run: &DrumRun) -> Result<(), RunE
     scree_analysis::write_particles_vtp(&path, run.sim.particles()).map_err(io_error(&path))
 }
 
+/// The drum's outputs besides its summary: `field.csv`, `profile.csv`, `field.png`,
+/// `profile.png`.
 fn write_outputs(
     dir: &Path,
-    summary: &DrumSummary,
     analysis: &DrumAnalysis,
     field: &FieldGrid,
     drum: &DrumScene,
 ) -> Result<(), RunError> {
     std::fs::create_dir_all(dir).map_err(io_error(dir))?;
     let omega_z = drum.omega_z();
-    write_json(&dir.join("summary.json"), summary)?;
     let path = dir.join("field.csv");
     scree_analysis::write_field_csv(&path, field, omega_z, drum.radius())
         .map_err(io_error(&path))?;

@@ -10,9 +10,7 @@
 use scree_checkpoint::Checkpoint;
 use scree_config::{ParticleCount, Scene, SceneConfig, SceneRegistration, SceneSetup};
 use scree_core::{ConfigError, ConfigResult, ParticleInit, Particles, Real, Vec3, format_number};
-use scree_engine::{
-    RunError, RunOptions, RunOutcome, SceneRunner, Simulation, check_output_dir, write_json,
-};
+use scree_engine::{RunError, RunOptions, RunOutcome, SceneRunner, Simulation, check_output_dir};
 use scree_walls::{Wall, WallMotion, WallShape};
 use serde::{Deserialize, Serialize};
 
@@ -312,7 +310,7 @@ impl std::fmt::Display for ImpactReport {
 
 #[typetag::serde(name = "impact")]
 impl SceneRunner for ImpactScene {
-    /// Simulates the impact and writes its report as `summary.json`. An impact lasts a few
+    /// Simulates the impact and returns its report as the summary. An impact lasts a few
     /// thousand steps: it has no phases and writes no checkpoint.
     fn run(
         &self,
@@ -327,7 +325,6 @@ impl SceneRunner for ImpactScene {
         }
         check_output_dir(&options.out_dir)?;
         let report = self.simulate(config)?;
-        write_json(&options.out_dir.join("summary.json"), &report)?;
         Ok(RunOutcome::Finished {
             summary: serde_json::to_value(report).map_err(|e| RunError::Output(e.to_string()))?,
             headline: report.to_string(),

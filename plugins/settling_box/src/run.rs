@@ -11,7 +11,7 @@ use scree_config::SceneConfig;
 use scree_core::{ConfigError, Real, Vec3};
 use scree_engine::{
     CHECKPOINT_FILE, RunControl, RunError, RunOptions, RunOutcome, SceneRunner, Simulation,
-    check_output_dir, write_failure, write_json,
+    check_output_dir, write_failure,
 };
 use serde::{Deserialize, Serialize};
 
@@ -120,15 +120,9 @@ impl SettlingBox {
                 if let Some((signal, name)) = control.stop_requested() {
                     sim.world.resource_mut::<BoxProgress>().wall_time +=
                         start.elapsed().as_secs_f64();
-                    let clock = sim.clock();
-                    control.write(&sim.checkpoint(config, format!("step {}", clock.step))?)?;
-                    return Err(RunError::Interrupted {
-                        signal,
-                        name,
-                        step: clock.step,
-                        time: clock.time,
-                        checkpoint: control.path().map(Into::into),
-                    });
+                    let step = sim.clock().step;
+                    let checkpoint = sim.checkpoint(config, format!("step {step}"))?;
+                    return Err(control.stop(&checkpoint, signal, name));
                 }
                 if control.periodic_due() {
                     let step = sim.clock().step;
@@ -145,7 +139,7 @@ impl SettlingBox {
 
 #[typetag::serde(name = "box")]
 impl SceneRunner for SettlingBox {
-    /// Lets the spheres settle for `scene.duration` seconds and writes `summary.json`, with
+    /// Lets the spheres settle for `scene.duration` seconds and returns its [`BoxSummary`], with
     /// checkpoints in `<out_dir>/checkpoint`; from a checkpoint, the run goes on to the same end.
     fn run(
         &self,
@@ -188,7 +182,6 @@ impl SceneRunner for SettlingBox {
         }
         control.write(&sim.checkpoint(config, "every step done".into())?)?;
         let summary = self.summary(config, &sim);
-        write_json(&options.out_dir.join("summary.json"), &summary)?;
         Ok(RunOutcome::Finished {
             headline: format!(
                 "settled for {} s: kinetic energy {:.3e} J, fastest sphere {:.3e} m/s, bed top {:.4} m; {} particles, {} steps in {:.1} s ({:.3e} particle-steps/s)\n",
