@@ -217,17 +217,16 @@ fn kinematics(p: &Particles, target: ImpactTarget) -> Kinematics {
 impl ImpactScene {
     /// Simulates the impact of `config` (whose scene this is) until the bodies separate.
     pub fn simulate(&self, config: &SceneConfig) -> ConfigResult<ImpactReport> {
-        let scene = self;
         let mut sim = Simulation::new(config)?;
         let dt = sim.clock().dt;
-        let before = kinematics(sim.particles(), scene.target);
+        let before = kinematics(sim.particles(), self.target);
         let budget = (20.0 * DEFAULT_STEPS_PER_COLLISION)
             .max(20.0 * scree_engine::collision_time(config) / dt) as u64
             + 100;
         let (mut max_overlap, mut max_force, mut touching_steps) = (0.0 as Real, 0.0 as Real, 0u64);
         let mut touched = false;
         loop {
-            let k = kinematics(sim.particles(), scene.target);
+            let k = kinematics(sim.particles(), self.target);
             let slot_a = sim.particles().slot_of_id()[0] as usize;
             if k.overlap > 0.0 {
                 touched = true;
@@ -248,7 +247,7 @@ impl ImpactScene {
             sim.step();
             max_force = max_force.max(sim.loads().force[slot_a].truncate().dot(k.normal));
         }
-        let after = kinematics(sim.particles(), scene.target);
+        let after = kinematics(sim.particles(), self.target);
         let tangential_before = before.velocity.x;
         let contact_point_after = after.velocity - after.spin_sum.cross(Vec3::Y);
         Ok(ImpactReport {
