@@ -27,7 +27,7 @@ pub use atomic_file::{write_atomic, write_atomic_with};
 pub use clock::{Gravity, SimClock};
 pub use error::{ConfigError, ConfigResult, Location, allowed_range};
 pub use loads::Loads;
-pub use number::{format_lower_bound, format_number};
+pub use number::{format_lower_bound, format_number, format_vector};
 pub use particles::{ParticleInit, Particles, gather, is_permutation};
 pub use schedule::{ScheduleManifest, SetTimes, StepSchedule, StepSystems, short_type_name};
 pub use state::{StateError, capture_state, register_state, register_state_check, restore_state};

@@ -2,6 +2,16 @@
 
 use crate::Real;
 
+/// `v` as `(x, y, z)`, each component as [`format_number`] writes it (the unit is the caller's).
+pub fn format_vector(v: crate::Vec3) -> String {
+    format!(
+        "({}, {}, {})",
+        format_number(v.x),
+        format_number(v.y),
+        format_number(v.z)
+    )
+}
+
 /// `x` to 3 significant figures, as an engineer writes it: scientific when |x| < 1e-2 or
 /// |x| ≥ 1e4 (`5.72e-5`, `1.2e10`), plain otherwise (`0.24`, `9.81`, `2500`); trailing zeros
 /// dropped, `0`, `NaN`, `inf` and `-inf` as such. The one formatter of numbers in scree's

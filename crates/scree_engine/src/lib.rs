@@ -8,11 +8,15 @@
 //! schedule once. The [`ScheduleManifest`] lists what was built (`scree schedule`).
 
 pub mod checkpoint;
+pub mod health;
 pub mod runner;
 pub mod time_step;
 
 pub use checkpoint::{
     CHECKPOINT_FILE, RunControl, checkpoint_config, read_checkpoint, set_aside_damaged_checkpoint,
+};
+pub use health::{
+    HealthLimits, HealthRecord, HealthReport, KINETIC_ENERGY_JUMP, OVERLAP_LIMIT_FACTOR, hertz_overlap,
 };
 pub use runner::{
     FAILURE_FILES, RunOptions, RunOutcome, SUMMARY_FILE, SceneQuantity, SceneRunner,
@@ -28,7 +32,7 @@ use scree_config::{SceneConfig, SceneSetup};
 use scree_contact::{WallMaterials, registered_keys};
 use scree_core::{
     ConfigError, ConfigResult, Gravity, Loads, Particles, Real, ScheduleManifest, SetTimes,
-    SimClock, StepSchedule, StepSystems, format_number, register_state, register_state_check,
+    SimClock, StepSchedule, StepSystems, register_state, register_state_check,
 };
 use scree_integrate::IntegrateNeeds;
 use scree_walls::{Walls, advance_walls, move_glued_particles};
@@ -119,6 +123,8 @@ impl Simulation {
         });
         world.insert_resource(SampleInterval::default());
         register_state::<SampleInterval>(&mut world, "sample_interval");
+        world.insert_resource(HealthRecord::default());
+        register_state::<HealthRecord>(&mut world, "health");
 
         scree_broadphase::install(&mut schedule, &mut world, broadphase);
         let outputs = law.install(&mut schedule, &mut world);
@@ -278,38 +284,3 @@ pub fn rayleigh_time(config: &SceneConfig, min_radius: Real) -> Option<Real> {
     )
 }
 
-impl Simulation {
-    /// Checks that the state is physical: finite positions, velocities and spins, and speeds below
-    /// `max_speed` (m/s). On failure, names the particle and suggests what to change.
-    pub fn check_health(&self, max_speed: Real) -> Result<(), RunError> {
-        let p = self.particles();
-        let clock = self.clock();
-        let bad = p
-            .position
-            .iter()
-            .zip(&p.velocity)
-            .zip(&p.angular_velocity)
-            .enumerate()
-            .find(|(_, ((x, v), w))| {
-                !x.truncate().is_finite()
-                    || !v.truncate().is_finite()
-                    || !w.truncate().is_finite()
-                    || v.truncate().length() > max_speed
-            });
-        match bad {
-            None => Ok(()),
-            Some((slot, ((x, v), _))) => Err(RunError::Diverged {
-                step: clock.step,
-                time: clock.time,
-                diagnosis: format!(
-                    "particle {} at {:?} m has velocity {:?} m/s (limit {} m/s); the time step dt = {} s is probably too large for the contact stiffness: lower `time.dt`",
-                    p.id[slot],
-                    x.truncate(),
-                    v.truncate(),
-                    format_number(max_speed),
-                    format_number(clock.dt)
-                ),
-            }),
-        }
-    }
-}

@@ -159,8 +159,15 @@ pub fn io_error(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
     move |e| RunError::Output(format!("cannot write {}: {e}", path.display()))
 }
 
-/// Names of the files a failed run leaves in its output folder (see [`write_failure`]).
-pub const FAILURE_FILES: [&str; 2] = ["failure.json", "failure.vtp"];
+/// Names of the files a failed run leaves in its output folder (see [`write_failure`]): the
+/// diagnosis, the state that failed, and the state at the last passed health check (a
+/// checkpoint, and a scene's ParaView view of it).
+pub const FAILURE_FILES: [&str; 4] = [
+    "failure.json",
+    "failure.vtp",
+    "last-good.checkpoint",
+    "last-good.vtp",
+];
 
 /// Fails unless files can be created in `dir` (created if missing): checked before a run starts,
 /// so that no simulation time is lost to an output folder that cannot be written. Removes the
@@ -192,20 +199,39 @@ pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), RunE
 }
 
 /// What a failed run leaves behind in `dir`: `failure.json` with the error, the step and time it
-/// stopped at and the scene's own record (`record`, e.g. a drum's flow-state series), so that
-/// nothing measured so far is lost.
+/// stopped at, the health checks' record and the scene's own (`record`, e.g. a drum's
+/// flow-state series), so that nothing measured so far is lost; and `last_good`, the state at
+/// the last passed health check, as `last-good.checkpoint` (for `scree bench --from`, or to
+/// look at it), named in `failure.json`.
 pub fn write_failure(
     dir: &Path,
     error: &RunError,
     sim: &Simulation,
+    last_good: Option<&Checkpoint>,
     record: serde_json::Value,
 ) -> Result<(), RunError> {
     std::fs::create_dir_all(dir).map_err(io_error(dir))?;
     let clock = sim.clock();
+    let last_good = match last_good {
+        Some(good) => {
+            let path = dir.join(FAILURE_FILES[2]);
+            good.write(&path)
+                .map_err(|e| RunError::Output(format!("cannot write the last good state: {e}")))?;
+            serde_json::json!({
+                "file": FAILURE_FILES[2],
+                "step": good.step,
+                "simulated_time_s": good.time,
+                "progress": good.progress,
+            })
+        }
+        None => serde_json::Value::Null,
+    };
     let report = serde_json::json!({
         "error": error.to_string(),
         "step": clock.step,
         "simulated_time_s": clock.time,
+        "last_good": last_good,
+        "health": sim.world.resource::<crate::HealthRecord>(),
         "record": record,
     });
     write_json(&dir.join(FAILURE_FILES[0]), &report)

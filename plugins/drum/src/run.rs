@@ -22,10 +22,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use scree_analysis::{DrumAnalysis, FieldGrid, LagBin, analyse_full, fit_surface};
 use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
-use scree_core::{Particles, Real, SimClock, Vec3, format_number};
+use scree_core::{Particles, Real, SimClock, Vec3, format_number, format_vector};
 use scree_engine::{
-    CHECKPOINT_FILE, FAILURE_FILES, RunControl, RunError, RunOptions, RunOutcome, SceneQuantity,
-    SceneRunner, Simulation, check_output_dir, io_error, rayleigh_time,
+    CHECKPOINT_FILE, FAILURE_FILES, HealthLimits, HealthReport, RunControl, RunError, RunOptions,
+    RunOutcome, SceneQuantity, SceneRunner, Simulation, check_output_dir, io_error, rayleigh_time,
 };
 use serde::{Deserialize, Serialize};
 
@@ -327,6 +327,10 @@ pub struct DrumSummary {
     pub passive_solid_body_error: Option<Real>,
     /// Snapshots averaged into the field.
     pub snapshots: usize,
+    /// What the health checks saw: the peak overlap against the Hertz overlap at the impact
+    /// speed, and the peak kinetic energy (absent in summaries written before they were kept).
+    #[serde(default)]
+    pub health: Option<HealthReport>,
     /// Version of scree that ran.
     pub scree_version: String,
     /// The resolved config.
@@ -433,6 +437,11 @@ pub struct DrumRun<'a> {
     /// Steps between particle snapshots and their directory (`output.snapshot_interval` > 0).
     snapshots: Option<(u64, PathBuf)>,
     control: RunControl,
+    /// The bounds of the health checks.
+    limits: HealthLimits,
+    /// The state at the latest passed health check: written as `last-good.checkpoint` when the
+    /// run diverges.
+    last_good: Option<Checkpoint>,
 }
 
 impl<'a> DrumRun<'a> {
@@ -459,6 +468,11 @@ impl<'a> DrumRun<'a> {
                 .expect("valid template")
                 .progress_chars("=> "),
         );
+        // Nothing in a turning drum moves at 50 times the wall speed, or at the speed of a fall
+        // of a hundred drum diameters.
+        let max_speed = 50.0 * drum.omega() * drum.radius()
+            + 10.0 * (drum.gravity * drum.diameter).sqrt();
+        let limits = HealthLimits::new(config, sim.particles(), max_speed);
         Ok(Self {
             sim,
             drum,
@@ -466,6 +480,8 @@ impl<'a> DrumRun<'a> {
             bar,
             snapshots: None,
             control: RunControl::none(),
+            limits,
+            last_good: None,
         })
     }
 
@@ -569,8 +585,6 @@ impl<'a> DrumRun<'a> {
         let phase = self.progress().phase;
         let steps = self.phase_steps(phase);
         let chunk = (steps / 200).max(1);
-        let max_speed = 50.0 * self.drum.omega() * self.drum.radius()
-            + 10.0 * (self.drum.gravity * self.drum.diameter).sqrt();
         let omega_z = self.drum.omega_z();
         while self.progress().phase_steps < steps {
             let done = self.progress().phase_steps;
@@ -602,8 +616,9 @@ impl<'a> DrumRun<'a> {
                 self.sim.clock().time,
                 n as Real / seconds.max(1e-9)
             ));
-            self.sim.check_health(max_speed)?;
+            self.sim.check_health(&self.limits)?;
             self.check_contained()?;
+            self.last_good = Some(self.sim.checkpoint(self.config, self.describe_progress())?);
         }
         Ok(())
     }
@@ -689,9 +704,9 @@ impl<'a> DrumRun<'a> {
                 step: clock.step,
                 time: clock.time,
                 diagnosis: format!(
-                    "particle {} left the drum at {:?} m; lower `time.dt` (now {} s) or stiffen the contact",
+                    "particle {} left the drum at {} m; lower `time.dt` (now {} s) or stiffen the contact",
                     p.id[slot],
-                    x.truncate(),
+                    format_vector(x.truncate()),
                     format_number(clock.dt)
                 ),
             });
@@ -795,6 +810,7 @@ impl<'a> DrumRun<'a> {
             flux_balance_rel: m.flux_balance_rel,
             passive_solid_body_error: m.passive_solid_body_error,
             snapshots: m.snapshots,
+            health: Some(self.sim.health_report(&self.limits)),
             scree_version: env!("CARGO_PKG_VERSION").into(),
             config: serde_json::to_value(self.config).unwrap_or(serde_json::Value::Null),
         };
@@ -960,13 +976,20 @@ fn drive(mut run: DrumRun, options: &RunOptions, last: DrumPhase) -> Result<RunO
 }
 
 /// What a failed run leaves behind: `failure.json` with the diagnosis and the flow-state series
-/// recorded so far, and `failure.vtp`, the last particle state, for inspection in ParaView.
+/// recorded so far, `failure.vtp`, the particle state that failed, and the state at the last
+/// passed health check as `last-good.checkpoint` and `last-good.vtp`, for inspection in ParaView.
 fn write_failure(dir: &Path, error: &RunError, run: &DrumRun) -> Result<(), RunError> {
     let series = &run.sim.world.resource::<DrumSampler>().series;
     let record = serde_json::json!({ "flow_state": series });
-    scree_engine::write_failure(dir, error, &run.sim, record)?;
+    scree_engine::write_failure(dir, error, &run.sim, run.last_good.as_ref(), record)?;
     let path = dir.join(FAILURE_FILES[1]);
-    scree_analysis::write_particles_vtp(&path, run.sim.particles()).map_err(io_error(&path))
+    scree_analysis::write_particles_vtp(&path, run.sim.particles()).map_err(io_error(&path))?;
+    if let Some(good) = &run.last_good {
+        let sim = Simulation::from_checkpoint(run.config, good)?;
+        let path = dir.join(FAILURE_FILES[3]);
+        scree_analysis::write_particles_vtp(&path, sim.particles()).map_err(io_error(&path))?;
+    }
+    Ok(())
 }
 
 /// The drum's outputs besides its summary: `field.csv`, `profile.csv`, `field.png`,

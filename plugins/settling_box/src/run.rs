@@ -10,8 +10,8 @@ use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
 use scree_core::{ConfigError, Real, Vec3};
 use scree_engine::{
-    CHECKPOINT_FILE, RunControl, RunError, RunOptions, RunOutcome, SceneRunner, Simulation,
-    check_output_dir, write_failure,
+    CHECKPOINT_FILE, HealthLimits, HealthReport, RunControl, RunError, RunOptions, RunOutcome,
+    SceneRunner, Simulation, check_output_dir, write_failure,
 };
 use serde::{Deserialize, Serialize};
 
@@ -46,6 +46,9 @@ pub struct BoxSummary {
     pub wall_time_s: Real,
     /// particles × steps / wall time, 1/s.
     pub particle_steps_per_s: Real,
+    /// What the health checks saw: the peak overlap against the Hertz overlap at the impact
+    /// speed, and the peak kinetic energy.
+    pub health: HealthReport,
     /// Worker threads.
     pub threads: usize,
     /// Version of scree that ran.
@@ -65,7 +68,7 @@ impl SettlingBox {
     }
 
     /// What the bed came to.
-    fn summary(&self, config: &SceneConfig, sim: &Simulation) -> BoxSummary {
+    fn summary(&self, config: &SceneConfig, sim: &Simulation, limits: &HealthLimits) -> BoxSummary {
         let p = sim.particles();
         let clock = sim.clock();
         let up = -Vec3::from(self.gravity).normalize_or_zero();
@@ -92,24 +95,26 @@ impl SettlingBox {
             bed_top_m: bed_top,
             wall_time_s: wall_time,
             particle_steps_per_s: p.len() as Real * clock.step as Real / wall_time,
+            health: sim.health_report(limits),
             threads: rayon::current_num_threads(),
             scree_version: env!("CARGO_PKG_VERSION"),
             config: serde_json::to_value(config).unwrap_or(serde_json::Value::Null),
         }
     }
 
-    /// Steps `sim` to the end of the run, with health checks, checkpoints and stops on signals.
+    /// Steps `sim` to the end of the run, with health checks against `limits`, checkpoints and
+    /// stops on signals; `last_good` holds the state at the latest passed check.
     fn settle(
         &self,
         config: &SceneConfig,
         sim: &mut Simulation,
         control: &mut RunControl,
         bar: &ProgressBar,
+        limits: &HealthLimits,
+        last_good: &mut Option<Checkpoint>,
     ) -> Result<(), RunError> {
         let total = self.run_steps(sim.clock().dt)?;
         let chunk = (total / 200).max(1);
-        // Nothing in a settling box moves faster than ten times the free-fall speed.
-        let max_speed = 10.0 * scree_config::Scene::impact_speed(self, config);
         bar.set_length(total);
         while sim.clock().step < total {
             let done = sim.clock().step;
@@ -131,7 +136,9 @@ impl SettlingBox {
             }
             sim.world.resource_mut::<BoxProgress>().wall_time += start.elapsed().as_secs_f64();
             bar.set_position(sim.clock().step);
-            sim.check_health(max_speed)?;
+            sim.check_health(limits)?;
+            let step = sim.clock().step;
+            *last_good = Some(sim.checkpoint(config, format!("step {step}"))?);
         }
         Ok(())
     }
@@ -168,7 +175,11 @@ impl SceneRunner for SettlingBox {
                 .expect("valid template")
                 .progress_chars("=> "),
         );
-        match self.settle(config, &mut sim, &mut control, &bar) {
+        // Nothing in a settling box moves faster than ten times the free-fall speed.
+        let max_speed = 10.0 * scree_config::Scene::impact_speed(self, config);
+        let limits = HealthLimits::new(config, sim.particles(), max_speed);
+        let mut last_good = None;
+        match self.settle(config, &mut sim, &mut control, &bar, &limits, &mut last_good) {
             Ok(()) => bar.finish_and_clear(),
             Err(e @ RunError::Interrupted { .. }) => {
                 bar.abandon();
@@ -176,12 +187,18 @@ impl SceneRunner for SettlingBox {
             }
             Err(e) => {
                 bar.abandon();
-                write_failure(&options.out_dir, &e, &sim, serde_json::Value::Null)?;
+                write_failure(
+                    &options.out_dir,
+                    &e,
+                    &sim,
+                    last_good.as_ref(),
+                    serde_json::Value::Null,
+                )?;
                 return Err(e);
             }
         }
         control.write(&sim.checkpoint(config, "every step done".into())?)?;
-        let summary = self.summary(config, &sim);
+        let summary = self.summary(config, &sim, &limits);
         Ok(RunOutcome::Finished {
             headline: format!(
                 "settled for {} s: kinetic energy {:.3e} J, fastest sphere {:.3e} m/s, bed top {:.4} m; {} particles, {} steps in {:.1} s ({:.3e} particle-steps/s)\n",
