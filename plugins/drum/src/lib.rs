@@ -117,6 +117,12 @@ impl DrumScene {
         -self.omega()
     }
 
+    /// Fastest speed a sphere may reach in this drum before the health checks stop the run,
+    /// m/s: 50 times the wall speed plus 10 times √(gD), far above anything a turning bed does.
+    pub fn speed_limit(&self) -> Real {
+        50.0 * self.omega() * self.radius() + 10.0 * (self.gravity * self.diameter).sqrt()
+    }
+
     /// Froude number ω²R/g, dimensionless.
     pub fn froude_number(&self) -> Real {
         self.omega().powi(2) * self.radius() / self.gravity

@@ -468,11 +468,7 @@ impl<'a> DrumRun<'a> {
                 .expect("valid template")
                 .progress_chars("=> "),
         );
-        // Nothing in a turning drum moves at 50 times the wall speed, or at the speed of a fall
-        // of a hundred drum diameters.
-        let max_speed = 50.0 * drum.omega() * drum.radius()
-            + 10.0 * (drum.gravity * drum.diameter).sqrt();
-        let limits = HealthLimits::new(config, sim.particles(), max_speed);
+        let limits = HealthLimits::new(config, sim.particles(), drum.speed_limit());
         Ok(Self {
             sim,
             drum,
