@@ -29,7 +29,7 @@ fn run(args: &[&str], file: &str, extra: &[&str]) -> Output {
         .expect("scree starts")
 }
 
-/// The small drum's stability bound is 4.87e-5 s; its automatic step is 9.74e-6 s.
+/// The small drum's stability bound is 4.87e-5 s; its automatic step is 2.43e-5 s.
 const ABOVE: &str = "time.dt=6e-5";
 
 #[test]
@@ -43,7 +43,7 @@ fn check_refuses_above_the_bound_and_force_reports_the_warning() {
     assert_eq!(refused.status.code(), Some(2), "{e}");
     for part in [
         "`time.dt` = 6e-5 is out of range: allowed 0 < value ≤ 4.87e-5",
-        "the recommended time step is 9.74e-6 s",
+        "the recommended time step is 2.43e-5 s",
         "`--force` runs above the bound",
     ] {
         assert!(e.contains(part), "`{e}` lacks `{part}`");
@@ -58,7 +58,7 @@ fn check_refuses_above_the_bound_and_force_reports_the_warning() {
     for part in [
         "dt                     6e-5 s (time.dt)",
         "dt bound               4.87e-5 s",
-        "auto dt                9.74e-6 s (0.2 of",
+        "auto dt                2.43e-5 s (0.5 of",
         "warning: the time step 6e-5 s is above the stability bound 4.87e-5 s",
     ] {
         assert!(out.contains(part), "`{out}` lacks `{part}`");

@@ -259,7 +259,7 @@ fn a_case_above_the_time_step_guard_must_be_forced() {
     for part in [
         "case `dt-coarse` (seed 1)",
         "`time.dt` = 6e-5 is out of range",
-        "the recommended time step is 9.74e-6 s",
+        "the recommended time step is 2.43e-5 s",
         "`force = true` on the axis value",
     ] {
         assert!(e.contains(part), "`{e}` lacks `{part}`");

@@ -23,8 +23,12 @@ pub trait Scene: fmt::Debug + Send + Sync {
     /// collision time that the time step must resolve.
     fn impact_speed(&self, config: &SceneConfig) -> Real;
 
-    /// Time step used when `[time] dt` is absent, s.
-    fn default_dt(&self, config: &SceneConfig) -> Real;
+    /// A finer time step than the automatic one that the scene needs when `[time] dt` is
+    /// absent, s (an impact resolved for verification); by default none (infinite): the
+    /// automatic step of the stability bounds.
+    fn default_dt(&self, _config: &SceneConfig) -> Real {
+        Real::INFINITY
+    }
 
     /// How many particles the scene makes (known once [`Scene::validate`] has passed), and
     /// the key that sets it.

@@ -20,9 +20,12 @@ use crate::{collision_time, rayleigh_time};
 pub const MIN_STEPS_PER_COLLISION: Real = 10.0;
 
 /// Fraction of each stability bound that the automatic time step takes, dimensionless: dt =
-/// min(T_R, T_H/10)/5, with T_R the Rayleigh time and T_H the Hertz collision time at the impact
-/// speed (so 50 steps per collision where the Hertz bound governs).
-pub const AUTO_DT_SAFETY: Real = 0.2;
+/// min(T_R, T_H/10)/2, with T_R the Rayleigh time and T_H the Hertz collision time at the impact
+/// speed (so 20 steps per collision where the Hertz bound governs). Chosen from the reduced
+/// speed-accuracy study (`docs/speed-accuracy.md`): every metric of the small drum stayed within
+/// the noise floor up to 0.74 of the Hertz bound (20 % of T_R), over four seeds; half the bound
+/// keeps a margin of 1.5 below that.
+pub const AUTO_DT_SAFETY: Real = 0.5;
 
 /// Where the time step of a run came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -152,9 +155,7 @@ pub fn resolve_dt(config: &SceneConfig) -> ConfigResult<Real> {
 /// (s, where the law has one) and the Hertz bound `hertz` / [`MIN_STEPS_PER_COLLISION`] (s), or
 /// the scene's own step where that is finer.
 fn auto_dt(config: &SceneConfig, rayleigh: Option<Real>, hertz: Real) -> Real {
-    // hertz / 50 rather than 0.2 · hertz / 10: the same number, bit for bit the step scenes
-    // have long taken by default.
-    let by_hertz = hertz / (MIN_STEPS_PER_COLLISION / AUTO_DT_SAFETY);
+    let by_hertz = AUTO_DT_SAFETY * hertz / MIN_STEPS_PER_COLLISION;
     let by_rayleigh = rayleigh.map_or(Real::INFINITY, |t| AUTO_DT_SAFETY * t);
     by_hertz
         .min(by_rayleigh)

@@ -233,7 +233,9 @@ fn draw(path: &Path, rows: &[CaseRow]) -> PlotResult {
     Ok(())
 }
 
-/// One panel: `points` against a logarithmic cost axis, with the `noise` level as a grey line.
+/// One panel: `points` against a logarithmic cost axis, with the `noise` level as a grey line;
+/// the error axis is logarithmic too, so that an outlier leaves the others readable, and an
+/// error of 0 (the reference) sits on its bottom edge.
 fn panel(
     area: &DrawingArea<BitMapBackend<'_>, Shift>,
     y_desc: &str,
@@ -254,13 +256,22 @@ fn panel(
     } else {
         (1.0, 10.0)
     };
-    let top = points.iter().map(|p| p.1).chain(noise).fold(0.0, Real::max);
-    let ytop = if top > 0.0 { 1.2 * top } else { 1.0 };
+    let errors = || points.iter().map(|p| p.1).chain(noise).filter(|&e| e > 0.0);
+    let top = errors().fold(0.0, Real::max);
+    let bottom = errors().fold(Real::INFINITY, Real::min);
+    let (ylo, ytop) = if top > 0.0 {
+        (
+            (10.0 as Real).powf((bottom / 2.0).log10().floor()),
+            (10.0 as Real).powf((top * 1.5).log10().ceil()),
+        )
+    } else {
+        (0.1, 1.0)
+    };
     let mut chart = ChartBuilder::on(area)
         .margin(20)
         .x_label_area_size(45)
         .y_label_area_size(65)
-        .build_cartesian_2d((xlo..xhi).log_scale(), 0.0..ytop)?;
+        .build_cartesian_2d((xlo..xhi).log_scale(), (ylo..ytop).log_scale())?;
     chart
         .configure_mesh()
         .x_desc("cost: wall-clock seconds per simulated second")
@@ -276,7 +287,7 @@ fn panel(
         ))?;
     }
     chart.draw_series(points.iter().map(|(x, y, name)| {
-        EmptyElement::at((*x, *y))
+        EmptyElement::at((*x, y.max(ylo)))
             + Circle::new((0, 0), 5, BLUE.filled())
             + Text::new(name.clone(), (7, -14), (FONT, 13))
     }))?;

@@ -26,9 +26,6 @@ use scree_core::{
 use scree_walls::{Wall, WallMotion, WallShape};
 use serde::{Deserialize, Serialize};
 
-/// Steps per particle–particle collision of the default time step of a drum.
-pub const DEFAULT_STEPS_PER_COLLISION: Real = 50.0;
-
 /// How the drum ends along its axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -362,9 +359,6 @@ impl Scene for DrumScene {
         (self.omega() * self.radius()).max((2.0 * self.gravity * 0.05 * self.diameter).sqrt())
     }
 
-    fn default_dt(&self, config: &SceneConfig) -> Real {
-        scree_engine::collision_time(config) / DEFAULT_STEPS_PER_COLLISION
-    }
 
     fn particle_count(&self, config: &SceneConfig) -> ParticleCount {
         ParticleCount {

@@ -16,9 +16,6 @@ use scree_core::{ConfigError, ConfigResult, ParticleInit, Particles, Real, StepS
 use scree_walls::{Wall, WallMotion, WallShape};
 use serde::{Deserialize, Serialize};
 
-/// Steps per collision of the default time step of a settling box.
-pub const DEFAULT_STEPS_PER_COLLISION: Real = 50.0;
-
 /// `[scene] type = "box"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -160,9 +157,6 @@ impl Scene for SettlingBox {
             .max(0.01)
     }
 
-    fn default_dt(&self, config: &SceneConfig) -> Real {
-        scree_engine::collision_time(config) / DEFAULT_STEPS_PER_COLLISION
-    }
 
     fn particle_count(&self, _config: &SceneConfig) -> ParticleCount {
         ParticleCount {
