@@ -333,14 +333,14 @@ fn dt_over_rayleigh_is_a_fraction_of_the_rayleigh_time_of_the_smallest_sphere() 
 }
 
 #[test]
-fn auto_and_a_missing_dt_pick_a_fifth_of_the_smaller_stability_bound() {
+fn auto_and_a_missing_dt_pick_half_the_smaller_stability_bound() {
     // The small drum: 4 mm spheres of the base material meeting at √(2 g · 0.05 D) = 0.280 m/s
     // (faster than its wall speed ωR = 0.187 m/s).
     let drum = config_file("drum/small.toml");
     let hertz = scree_testkit::hertz::HertzImpact::particle_particle(1e7, 0.5, 2e-3, 2500.0)
         .contact_time((2.0 * 9.81 * 0.05 * 0.08_f64).sqrt());
     let t_r = scree_testkit::timestep::rayleigh_time(2e-3, 2500.0, 1e7, 0.5);
-    let expected = (t_r / 5.0).min(hertz / 50.0);
+    let expected = (t_r / 2.0).min(hertz / 20.0);
     let missing = drum.replace("[time]\ndt = 1.5e-5\n", "");
     assert_ne!(missing, drum);
     for (text, set) in [(&missing, &[][..]), (&drum, &["time.dt=auto"][..])] {
@@ -353,7 +353,7 @@ fn auto_and_a_missing_dt_pick_a_fifth_of_the_smaller_stability_bound() {
         );
         assert_eq!(step.dt_s, step.auto_dt_s);
         assert_eq!(step.auto_dt_safety, scree_engine::AUTO_DT_SAFETY);
-        assert!(step.dt_s <= step.dt_limit_s / 5.0 * (1.0 + 1e-12));
+        assert!(step.dt_s <= step.dt_limit_s / 2.0 * (1.0 + 1e-12));
     }
     // Stiffer spheres meeting slower (weak gravity) make the Rayleigh time the smaller bound.
     let stiff = scree_engine::time_step(&scree_tests::scene(
@@ -363,7 +363,7 @@ fn auto_and_a_missing_dt_pick_a_fifth_of_the_smaller_stability_bound() {
     .unwrap();
     let t_r = stiff.rayleigh_time_s.unwrap();
     assert!(t_r < stiff.dt_limit_s, "{t_r} vs {}", stiff.dt_limit_s);
-    assert_eq!(stiff.dt_s, 0.2 * t_r);
+    assert_eq!(stiff.dt_s, 0.5 * t_r);
     // A value that is neither a number nor "auto" names the key and what it takes.
     let e = error(&drum, &["time.dt=fast"]).to_string();
     assert!(

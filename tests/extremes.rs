@@ -1,9 +1,9 @@
 //! Stability at the extremes of the paper's Table 1 (Qi et al. 2015), reduced for CI: every
 //! extreme runs at the paper's time step, 4e-7 s, for a short window from a saved state of a
-//! turning drum, and passes every health check (no value that is not finite, no speed above the
-//! drum's limit, no overlap above three Hertz overlaps at the impact speed, no jump in kinetic
-//! energy), keeps its spheres in the drum and ends with less kinetic energy than every sphere
-//! moving at the impact speed would have.
+//! turning drum, passes every health check (no value that is not finite, no speed above the
+//! drum's limit, no jump in kinetic energy), keeps its peak overlap below three Hertz overlaps at
+//! the impact speed and its spheres in the drum, and ends with less kinetic energy than every
+//! sphere moving at the impact speed would have.
 //!
 //! What is reduced (the full runs, each turning for more than half a second, are
 //! `configs/studies/extremes.toml`, and the small drum's material extremes over a second are
@@ -157,6 +157,11 @@ fn extreme(family: Family, overrides: &[&str], seconds: Real) {
         energy / limits.kinetic_energy_floor_j
     );
     assert!(energy < limits.kinetic_energy_floor_j, "{overrides:?}: {energy} J");
+    assert!(
+        report.peak_overlap_over_hertz < 3.0,
+        "{overrides:?}: peak overlap {} Hertz overlaps",
+        report.peak_overlap_over_hertz
+    );
 }
 
 /// The material extremes' window on the small drum, s.

@@ -1,5 +1,5 @@
 //! The health checks that stop a run that blows up: each cause (a value that is not finite, a
-//! speed above the limit, an overlap above three Hertz overlaps at the impact speed, with a sphere
+//! speed above the limit, an overlap above five Hertz overlaps at the impact speed, with a sphere
 //! or a wall, a jump in kinetic energy) is found in a state made to show it, and named with the
 //! particle and the step; the Hertz overlap they are measured against is Hertz theory's.
 
@@ -55,7 +55,7 @@ fn a_healthy_state_passes_and_is_recorded() {
     sim.check_health(&limits).unwrap();
     let report = sim.health_report(&limits);
     assert_eq!(report.checks, 1);
-    assert!((report.overlap_limit_m / report.hertz_overlap_m - 3.0).abs() < 1e-12);
+    assert!((report.overlap_limit_m / report.hertz_overlap_m - 5.0).abs() < 1e-12);
 }
 
 #[test]
@@ -81,14 +81,14 @@ fn a_speed_above_the_limit_is_named() {
 }
 
 #[test]
-fn an_overlap_above_three_hertz_overlaps_is_named_with_the_pair() {
+fn an_overlap_above_five_hertz_overlaps_is_named_with_the_pair() {
     let (config, mut sim) = impact_sim("base_pair.toml");
     let limits = HealthLimits::new(&config, sim.particles(), 10.0);
     let d = config.particles.max_diameter();
     let delta = limits.hertz_overlap_m;
-    // At rest, overlapping by 2.9 and then 3.2 Hertz overlaps: one step later (dt = t_c/2000) the
+    // At rest, overlapping by 4.9 and then 5.2 Hertz overlaps: one step later (dt = t_c/2000) the
     // overlap has barely changed. The list is rebuilt because the spheres moved.
-    for (factor, fails) in [(2.9, false), (3.2, true)] {
+    for (factor, fails) in [(4.9, false), (5.2, true)] {
         place(&mut sim, 0, Vec3::ZERO, Vec3::ZERO);
         place(&mut sim, 1, Vec3::new(d - factor * delta, 0.0, 0.0), Vec3::ZERO);
         sim.run(1);
@@ -96,7 +96,7 @@ fn an_overlap_above_three_hertz_overlaps_is_named_with_the_pair() {
         if fails {
             let (_, text) = diagnosis(result);
             assert!(text.contains("particle 0 overlaps particle 1 by"), "{text}");
-            assert!(text.contains("3.2 times the Hertz overlap"), "{text}");
+            assert!(text.contains("5.2 times the Hertz overlap"), "{text}");
         } else {
             result.unwrap();
         }
@@ -109,11 +109,11 @@ fn an_overlap_with_a_wall_is_named_with_the_wall() {
     let limits = HealthLimits::new(&config, sim.particles(), 10.0);
     let r = 0.5 * config.particles.max_diameter();
     let name = sim.walls().walls[0].name.clone();
-    // The wall is the plane y = 0; the sphere's centre 3.5 Hertz overlaps nearer than its radius.
+    // The wall is the plane y = 0; the sphere's centre 5.5 Hertz overlaps nearer than its radius.
     place(
         &mut sim,
         0,
-        Vec3::new(0.0, r - 3.5 * limits.hertz_overlap_m, 0.0),
+        Vec3::new(0.0, r - 5.5 * limits.hertz_overlap_m, 0.0),
         Vec3::ZERO,
     );
     let (_, text) = diagnosis(sim.check_health(&limits));

@@ -23,10 +23,13 @@ use serde::{Deserialize, Serialize};
 
 use crate::{RunError, Simulation};
 
-/// An overlap above this many Hertz overlaps at the impact speed stops a run, dimensionless (an
-/// overlap three times the Hertz one means a collision about four times faster than the fastest
-/// the scene expects, δ ∝ v^(4/5)).
-pub const OVERLAP_LIMIT_FACTOR: Real = 3.0;
+/// An overlap above this many Hertz overlaps at the impact speed stops a run, dimensionless: a
+/// collision about seven times faster than the fastest the scene expects (δ ∝ v^(4/5)), or a
+/// contact crushed far beyond it. Healthy runs stay below three: the small drum's flowing layer,
+/// where spheres meet at up to 2.5 ωR (above the drum's impact speed), reaches 2.0 to 2.3
+/// (`docs/speed-accuracy.md`); three is the stability criterion of the extremes study, five the
+/// point where a run is stopped.
+pub const OVERLAP_LIMIT_FACTOR: Real = 5.0;
 
 /// Growth of the kinetic energy between two checks that stops a run, dimensionless (beyond the
 /// floor of every free sphere at the impact speed).
@@ -92,6 +95,8 @@ pub struct HealthRecord {
     pub peak_overlap_m: Real,
     /// Step of that check.
     pub peak_overlap_step: u64,
+    /// Simulated time of that check, s.
+    pub peak_overlap_time_s: Real,
     /// Largest kinetic energy of the free spheres seen at a check, J.
     pub peak_kinetic_energy_j: Real,
     /// Kinetic energy at the latest check, J (none before the first).
@@ -111,6 +116,8 @@ pub struct HealthReport {
     pub peak_overlap_m: Real,
     /// `peak_overlap_m` / `hertz_overlap_m`, dimensionless.
     pub peak_overlap_over_hertz: Real,
+    /// Simulated time of the check that saw `peak_overlap_m`, s.
+    pub peak_overlap_time_s: Real,
     /// Largest kinetic energy of the free spheres seen at a check, J.
     pub peak_kinetic_energy_j: Real,
 }
@@ -245,6 +252,7 @@ impl Simulation {
         if peak.overlap > record.peak_overlap_m {
             record.peak_overlap_m = peak.overlap;
             record.peak_overlap_step = clock.step;
+            record.peak_overlap_time_s = clock.time;
         }
         record.peak_kinetic_energy_j = record.peak_kinetic_energy_j.max(energy);
         record.last_kinetic_energy_j = Some(energy);
@@ -260,6 +268,7 @@ impl Simulation {
             overlap_limit_m: limits.max_overlap_m(),
             peak_overlap_m: record.peak_overlap_m,
             peak_overlap_over_hertz: record.peak_overlap_m / limits.hertz_overlap_m,
+            peak_overlap_time_s: record.peak_overlap_time_s,
             peak_kinetic_energy_j: record.peak_kinetic_energy_j,
         }
     }
