@@ -23,8 +23,8 @@ use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
 use scree_core::{Real, SimClock};
 use scree_engine::{HealthLimits, HealthRecord, Simulation};
-use scree_scene_drum::{AxialEnds, DrumScene};
 use scree_scene_drum::run::rotating_state;
+use scree_scene_drum::{AxialEnds, DrumScene};
 use scree_tests::{configs_dir, scene};
 
 /// The paper's time step, s.
@@ -156,7 +156,10 @@ fn extreme(family: Family, overrides: &[&str], seconds: Real) {
         energy,
         energy / limits.kinetic_energy_floor_j
     );
-    assert!(energy < limits.kinetic_energy_floor_j, "{overrides:?}: {energy} J");
+    assert!(
+        energy < limits.kinetic_energy_floor_j,
+        "{overrides:?}: {energy} J"
+    );
     assert!(
         report.peak_overlap_over_hertz < 3.0,
         "{overrides:?}: peak overlap {} Hertz overlaps",
@@ -169,32 +172,72 @@ const MATERIAL_WINDOW: Real = 0.03;
 
 #[test]
 fn young_modulus_1e6_and_1e8() {
-    extreme(Family::Small, &["contact.young_modulus=1e6"], MATERIAL_WINDOW);
-    extreme(Family::Small, &["contact.young_modulus=1e8"], MATERIAL_WINDOW);
+    extreme(
+        Family::Small,
+        &["contact.young_modulus=1e6"],
+        MATERIAL_WINDOW,
+    );
+    extreme(
+        Family::Small,
+        &["contact.young_modulus=1e8"],
+        MATERIAL_WINDOW,
+    );
 }
 
 #[test]
 fn poisson_ratio_0_1_and_0_9() {
-    extreme(Family::Small, &["contact.poisson_ratio=0.1"], MATERIAL_WINDOW);
-    extreme(Family::Small, &["contact.poisson_ratio=0.9"], MATERIAL_WINDOW);
+    extreme(
+        Family::Small,
+        &["contact.poisson_ratio=0.1"],
+        MATERIAL_WINDOW,
+    );
+    extreme(
+        Family::Small,
+        &["contact.poisson_ratio=0.9"],
+        MATERIAL_WINDOW,
+    );
 }
 
 #[test]
 fn sliding_friction_0_1_and_1() {
-    extreme(Family::Small, &["contact.sliding_friction=0.1"], MATERIAL_WINDOW);
-    extreme(Family::Small, &["contact.sliding_friction=1.0"], MATERIAL_WINDOW);
+    extreme(
+        Family::Small,
+        &["contact.sliding_friction=0.1"],
+        MATERIAL_WINDOW,
+    );
+    extreme(
+        Family::Small,
+        &["contact.sliding_friction=1.0"],
+        MATERIAL_WINDOW,
+    );
 }
 
 #[test]
 fn rolling_friction_0_001_and_0_01() {
-    extreme(Family::Small, &["contact.rolling_friction=0.001"], MATERIAL_WINDOW);
-    extreme(Family::Small, &["contact.rolling_friction=0.01"], MATERIAL_WINDOW);
+    extreme(
+        Family::Small,
+        &["contact.rolling_friction=0.001"],
+        MATERIAL_WINDOW,
+    );
+    extreme(
+        Family::Small,
+        &["contact.rolling_friction=0.01"],
+        MATERIAL_WINDOW,
+    );
 }
 
 #[test]
 fn normal_damping_1e_7_and_1e_5() {
-    extreme(Family::Small, &["contact.normal_damping=1e-7"], MATERIAL_WINDOW);
-    extreme(Family::Small, &["contact.normal_damping=1e-5"], MATERIAL_WINDOW);
+    extreme(
+        Family::Small,
+        &["contact.normal_damping=1e-7"],
+        MATERIAL_WINDOW,
+    );
+    extreme(
+        Family::Small,
+        &["contact.normal_damping=1e-5"],
+        MATERIAL_WINDOW,
+    );
 }
 
 #[test]

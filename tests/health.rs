@@ -74,9 +74,17 @@ fn a_nan_is_named_with_its_particle_and_step() {
 fn a_speed_above_the_limit_is_named() {
     let (config, mut sim) = impact_sim("base_pair.toml");
     let limits = HealthLimits::new(&config, sim.particles(), 5.0);
-    place(&mut sim, 0, Vec3::new(-0.01, 0.0, 0.0), Vec3::new(-6.0, 0.0, 0.0));
+    place(
+        &mut sim,
+        0,
+        Vec3::new(-0.01, 0.0, 0.0),
+        Vec3::new(-6.0, 0.0, 0.0),
+    );
     let (_, text) = diagnosis(sim.check_health(&limits));
-    assert!(text.contains("particle 0") && text.contains("moves at 6 m/s"), "{text}");
+    assert!(
+        text.contains("particle 0") && text.contains("moves at 6 m/s"),
+        "{text}"
+    );
     assert!(text.contains("limit of 5 m/s"), "{text}");
 }
 
@@ -90,7 +98,12 @@ fn an_overlap_above_five_hertz_overlaps_is_named_with_the_pair() {
     // overlap has barely changed. The list is rebuilt because the spheres moved.
     for (factor, fails) in [(4.9, false), (5.2, true)] {
         place(&mut sim, 0, Vec3::ZERO, Vec3::ZERO);
-        place(&mut sim, 1, Vec3::new(d - factor * delta, 0.0, 0.0), Vec3::ZERO);
+        place(
+            &mut sim,
+            1,
+            Vec3::new(d - factor * delta, 0.0, 0.0),
+            Vec3::ZERO,
+        );
         sim.run(1);
         let result = sim.check_health(&limits);
         if fails {
@@ -130,16 +143,20 @@ fn a_jump_in_kinetic_energy_is_named_with_the_fastest_particle() {
     sim.check_health(&limits).unwrap();
     // Ten times the velocities is a hundred times the energy: above ten times it plus the floor
     // (both spheres at the 1 m/s impact speed, four times the starting energy).
-    let mut p = sim.particles_mut();
-    for v in p.velocity.iter_mut() {
-        let scaled = 10.0 * v.truncate();
-        *v = scaled.extend(v.w);
-    }
-    let faster = 1.01 * p.velocity[0].truncate();
-    p.velocity[0] = faster.extend(p.velocity[0].w);
-    let fastest = p.id[0];
-    drop(p);
+    let fastest = {
+        let mut p = sim.particles_mut();
+        for v in p.velocity.iter_mut() {
+            let scaled = 10.0 * v.truncate();
+            *v = scaled.extend(v.w);
+        }
+        let faster = 1.01 * p.velocity[0].truncate();
+        p.velocity[0] = faster.extend(p.velocity[0].w);
+        p.id[0]
+    };
     let (_, text) = diagnosis(sim.check_health(&limits));
     assert!(text.contains("the kinetic energy jumped from"), "{text}");
-    assert!(text.contains(&format!("the fastest is particle {fastest}")), "{text}");
+    assert!(
+        text.contains(&format!("the fastest is particle {fastest}")),
+        "{text}"
+    );
 }

@@ -43,7 +43,10 @@ fn a_blow_up_is_diagnosed_and_keeps_the_last_good_state() {
     let good_step = failure["last_good"]["step"].as_u64().unwrap();
     assert!(good_step < failed_at, "{failure}");
     assert_eq!(failure["last_good"]["file"], "last-good.checkpoint");
-    assert!(failure["health"]["checks"].as_u64().unwrap() > 0, "{failure}");
+    assert!(
+        failure["health"]["checks"].as_u64().unwrap() > 0,
+        "{failure}"
+    );
     for file in ["failure.vtp", "last-good.vtp", "last-good.checkpoint"] {
         assert!(dir.join(file).is_file(), "{file} missing");
     }
@@ -51,7 +54,15 @@ fn a_blow_up_is_diagnosed_and_keeps_the_last_good_state() {
 
     // The last good state steps on at a resolved time step.
     let bench = scree()
-        .args(["bench", "--steps", "20", "--json", "--set", "time.dt=1e-5", "--from"])
+        .args([
+            "bench",
+            "--steps",
+            "20",
+            "--json",
+            "--set",
+            "time.dt=1e-5",
+            "--from",
+        ])
         .arg(dir.join("last-good.checkpoint"))
         .output()
         .unwrap();
@@ -65,13 +76,29 @@ fn a_blow_up_is_diagnosed_and_keeps_the_last_good_state() {
 
     // A new run in the folder clears the old diagnosis.
     let rerun = scree()
-        .args(["run", "--stop-after", "settle", "--set", "run.settle_time=0.01", "--out"])
+        .args([
+            "run",
+            "--stop-after",
+            "settle",
+            "--set",
+            "run.settle_time=0.01",
+            "--out",
+        ])
         .arg(&dir)
         .arg(&small)
         .output()
         .unwrap();
-    assert!(rerun.status.success(), "{}", String::from_utf8_lossy(&rerun.stderr));
-    for file in ["failure.json", "failure.vtp", "last-good.vtp", "last-good.checkpoint"] {
+    assert!(
+        rerun.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rerun.stderr)
+    );
+    for file in [
+        "failure.json",
+        "failure.vtp",
+        "last-good.vtp",
+        "last-good.checkpoint",
+    ] {
         assert!(!dir.join(file).exists(), "{file} left from the failed run");
     }
 }

@@ -16,7 +16,8 @@ pub use checkpoint::{
     CHECKPOINT_FILE, RunControl, checkpoint_config, read_checkpoint, set_aside_damaged_checkpoint,
 };
 pub use health::{
-    HealthLimits, HealthRecord, HealthReport, KINETIC_ENERGY_JUMP, OVERLAP_LIMIT_FACTOR, hertz_overlap,
+    HealthLimits, HealthRecord, HealthReport, KINETIC_ENERGY_JUMP, OVERLAP_LIMIT_FACTOR,
+    hertz_overlap,
 };
 pub use runner::{
     FAILURE_FILES, RunOptions, RunOutcome, SUMMARY_FILE, SceneQuantity, SceneRunner,
@@ -283,4 +284,3 @@ pub fn rayleigh_time(config: &SceneConfig, min_radius: Real) -> Option<Real> {
             / (0.1631 * poisson + 0.8766),
     )
 }
-

@@ -359,7 +359,6 @@ impl Scene for DrumScene {
         (self.omega() * self.radius()).max((2.0 * self.gravity * 0.05 * self.diameter).sqrt())
     }
 
-
     fn particle_count(&self, config: &SceneConfig) -> ParticleCount {
         ParticleCount {
             particles: DrumScene::particle_count(self, config),

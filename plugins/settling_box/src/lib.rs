@@ -157,7 +157,6 @@ impl Scene for SettlingBox {
             .max(0.01)
     }
 
-
     fn particle_count(&self, _config: &SceneConfig) -> ParticleCount {
         ParticleCount {
             particles: self.particles,

@@ -179,7 +179,14 @@ impl SceneRunner for SettlingBox {
         let max_speed = 10.0 * scree_config::Scene::impact_speed(self, config);
         let limits = HealthLimits::new(config, sim.particles(), max_speed);
         let mut last_good = None;
-        match self.settle(config, &mut sim, &mut control, &bar, &limits, &mut last_good) {
+        match self.settle(
+            config,
+            &mut sim,
+            &mut control,
+            &bar,
+            &limits,
+            &mut last_good,
+        ) {
             Ok(()) => bar.finish_and_clear(),
             Err(e @ RunError::Interrupted { .. }) => {
                 bar.abandon();
