@@ -23,8 +23,8 @@ use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
 use scree_core::{Real, SimClock};
 use scree_engine::{HealthLimits, HealthRecord, Simulation};
+use scree_scene_drum::DrumScene;
 use scree_scene_drum::run::rotating_state;
-use scree_scene_drum::{AxialEnds, DrumScene};
 use scree_tests::{configs_dir, scene};
 
 /// The paper's time step, s.
@@ -136,13 +136,7 @@ fn extreme(family: Family, overrides: &[&str], seconds: Real) {
         if let Err(e) = sim.check_health(&limits) {
             panic!("{overrides:?}: {e}");
         }
-        let p = sim.particles();
-        let (r, d) = (drum.radius(), config.particles.max_diameter());
-        let ends = drum.axial == AxialEnds::Walls;
-        let out = (0..p.len()).find(|&s| {
-            let x = p.position[s].truncate();
-            x.x.hypot(x.y) > r + d || (ends && x.z.abs() > 0.5 * drum.length + d)
-        });
+        let out = drum.sphere_outside(sim.particles(), config.particles.max_diameter());
         assert!(out.is_none(), "{overrides:?}: a sphere left the drum");
     }
     let report = sim.health_report(&limits);

@@ -21,7 +21,7 @@ use bevy_ecs::world::World;
 use scree_broadphase::PeriodicBox;
 use scree_config::{ParticleCount, Scene, SceneConfig, SceneRegistration, SceneSetup};
 use scree_core::{
-    ConfigError, ConfigResult, PI, Real, StepSchedule, StepSystems, Vec3, format_number,
+    ConfigError, ConfigResult, PI, Particles, Real, StepSchedule, StepSystems, Vec3, format_number,
 };
 use scree_walls::{Wall, WallMotion, WallShape};
 use serde::{Deserialize, Serialize};
@@ -118,6 +118,17 @@ impl DrumScene {
     /// m/s: 50 times the wall speed plus 10 times √(gD), far above anything a turning bed does.
     pub fn speed_limit(&self) -> Real {
         50.0 * self.omega() * self.radius() + 10.0 * (self.gravity * self.diameter).sqrt()
+    }
+
+    /// Slot of the first sphere of `particles` more than `margin` (m) outside the drum: beyond
+    /// the shell, or beyond an end plate where the drum has them.
+    pub fn sphere_outside(&self, particles: &Particles, margin: Real) -> Option<usize> {
+        let (r, h) = (self.radius(), 0.5 * self.length);
+        let plates = self.axial == AxialEnds::Walls;
+        particles
+            .position
+            .iter()
+            .position(|x| x.x.hypot(x.y) > r + margin || (plates && x.z.abs() > h + margin))
     }
 
     /// Froude number ω²R/g, dimensionless.

@@ -685,16 +685,10 @@ impl<'a> DrumRun<'a> {
     /// Fails when a particle has left the drum (more than one diameter beyond a wall).
     fn check_contained(&self) -> Result<(), RunError> {
         let p = self.sim.particles();
-        let r = self.drum.radius();
-        let h = 0.5 * self.drum.length;
-        let d = self.config.particles.max_diameter();
-        let periodic = self.drum.axial == AxialEnds::Periodic;
-        let out = p
-            .position
-            .iter()
-            .enumerate()
-            .find(|(_, x)| x.x.hypot(x.y) > r + d || (!periodic && x.z.abs() > h + d));
-        if let Some((slot, x)) = out {
+        let out = self
+            .drum
+            .sphere_outside(p, self.config.particles.max_diameter());
+        if let Some(slot) = out {
             let clock = self.sim.clock();
             return Err(RunError::Diverged {
                 step: clock.step,
@@ -702,7 +696,7 @@ impl<'a> DrumRun<'a> {
                 diagnosis: format!(
                     "particle {} left the drum at {} m; lower `time.dt` (now {} s) or stiffen the contact",
                     p.id[slot],
-                    format_vector(x.truncate()),
+                    format_vector(p.position[slot].truncate()),
                     format_number(clock.dt)
                 ),
             });
