@@ -163,8 +163,11 @@ impl NeighborList {
             .zip(self.reference.par_iter().zip(self.ids_at_build.par_iter()))
             .with_min_len(SKIN_CHECKS_PER_TASK)
             .any(|((p, id), (r, rid))| {
-                let moved = (p.truncate() - r.truncate()).length() + (p.w - r.w).max(0.0);
-                id != rid || moved > half
+                // |Δx| + max(ΔR, 0) > skin/2, without the square root.
+                let room = half - (p.w - r.w).max(0.0);
+                id != rid
+                    || room < 0.0
+                    || (p.truncate() - r.truncate()).length_squared() > room * room
             })
     }
 

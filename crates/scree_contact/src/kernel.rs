@@ -1,5 +1,7 @@
 use scree_core::{Real, Vec3};
 
+use crate::lanes::{ContactLanes, ForceLanes, LANES, RealLanes, Touching};
+
 /// Geometry and kinematics of one contact, as seen from body i (a particle) against body j
 /// (another particle, or a wall of infinite radius and mass).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -103,12 +105,43 @@ pub trait PairKernel: Copy + Send + Sync + 'static {
 
     /// Force of one touching contact (`c.overlap > 0`); `dt` is the time step, s.
     fn force(&self, c: &ContactPoint, history: &mut Self::History, dt: Real) -> ContactForce;
+
+    /// Forces of four contacts at once, what the pair loop calls: lane by lane, bit for bit,
+    /// what [`PairKernel::force`] gives, for the lanes `touching` marks (the others' results
+    /// and histories are discarded). The default calls [`PairKernel::force`] on each touching
+    /// lane; a law overrides it with SIMD arithmetic (see [`crate::lanes`]) where that pays, and
+    /// the conformance suite checks that both agree.
+    #[inline(always)]
+    fn force_lanes(
+        &self,
+        c: &ContactLanes,
+        touching: &Touching,
+        history: &mut [Self::History; LANES],
+        dt: Real,
+    ) -> ForceLanes {
+        ForceLanes::from_forces(std::array::from_fn(|l| {
+            if touching.lanes[l] {
+                self.force(&c.lane(l), &mut history[l], dt)
+            } else {
+                ContactForce::default()
+            }
+        }))
+    }
 }
 
 /// The normal part of a law, on its own: what a law installs when μ = 0.
 pub trait NormalForce: Copy + Send + Sync + std::fmt::Debug + 'static {
     /// Normal force of a touching contact along `c.normal`, N (positive repels).
     fn normal_force(&self, c: &ContactPoint) -> Real;
+
+    /// Normal forces of four contacts, lane by lane what [`NormalForce::normal_force`] gives
+    /// (see [`PairKernel::force_lanes`]); the default evaluates it lane by lane.
+    #[inline(always)]
+    fn normal_force_lanes(&self, c: &ContactLanes) -> RealLanes {
+        RealLanes::from(std::array::from_fn::<Real, LANES, _>(|l| {
+            self.normal_force(&c.lane(l))
+        }))
+    }
 }
 
 /// A frictionless kernel made of a law's [`NormalForce`]: no history, no tangential force, so
@@ -125,6 +158,20 @@ impl<N: NormalForce> PairKernel for NormalOnly<N> {
         ContactForce {
             normal: self.0.normal_force(c),
             tangential: Vec3::ZERO,
+        }
+    }
+
+    #[inline(always)]
+    fn force_lanes(
+        &self,
+        c: &ContactLanes,
+        _: &Touching,
+        _: &mut [(); LANES],
+        _dt: Real,
+    ) -> ForceLanes {
+        ForceLanes {
+            normal: self.0.normal_force_lanes(c),
+            tangential: crate::lanes::Vec3Lanes::zero(),
         }
     }
 }

@@ -7,6 +7,7 @@ use scree_core::{
 use scree_walls::Walls;
 
 use crate::kernel::{ContactForce, ContactPoint, NormalForce, NormalOnly, PairKernel};
+use crate::lanes::{ContactLanes, LANES, Touching, lane_vecs};
 use crate::rolling::{NoRolling, RollingResistance};
 use crate::systems::{
     Kernels, PairHistory, PairLoads, WallHistory, WallKernels, carry_pair_history,
@@ -118,21 +119,49 @@ pub trait InstalledLaw: Send + Sync {
 pub trait ContactProbe {
     /// Force of the contact for this step; `dt` in s.
     fn force(&mut self, c: &ContactPoint, dt: Real) -> ContactForce;
-    /// Forgets the history (the contact opened).
+    /// Forces of four touching contacts through [`PairKernel::force_lanes`], as the pair loop
+    /// evaluates them, with four histories of their own (apart from [`ContactProbe::force`]'s).
+    fn force_lanes(&mut self, c: &[ContactPoint; LANES], dt: Real) -> [ContactForce; LANES];
+    /// Forgets the histories (the contacts opened).
     fn reset(&mut self);
 }
 
 struct Probe<K: PairKernel> {
     kernel: K,
     history: K::History,
+    lane_history: [K::History; LANES],
+}
+
+impl<K: PairKernel> Probe<K> {
+    fn new(kernel: K) -> Self {
+        Self {
+            kernel,
+            history: K::History::default(),
+            lane_history: [K::History::default(); LANES],
+        }
+    }
 }
 
 impl<K: PairKernel> ContactProbe for Probe<K> {
     fn force(&mut self, c: &ContactPoint, dt: Real) -> ContactForce {
         self.kernel.force(c, &mut self.history, dt)
     }
+    fn force_lanes(&mut self, c: &[ContactPoint; LANES], dt: Real) -> [ContactForce; LANES] {
+        let f = self.kernel.force_lanes(
+            &ContactLanes::from_points(c),
+            &Touching::all(),
+            &mut self.lane_history,
+            dt,
+        );
+        let (normal, tangential) = (f.normal.to_array(), lane_vecs(f.tangential));
+        std::array::from_fn(|l| ContactForce {
+            normal: normal[l],
+            tangential: tangential[l],
+        })
+    }
     fn reset(&mut self) {
         self.history = K::History::default();
+        self.lane_history = [K::History::default(); LANES];
     }
 }
 
@@ -267,17 +296,11 @@ impl<K: PairKernel, R: RollingResistance> InstalledLaw for LawBundle<K, R> {
     }
 
     fn pair_probe(&self) -> Box<dyn ContactProbe> {
-        Box::new(Probe {
-            kernel: self.pair,
-            history: K::History::default(),
-        })
+        Box::new(Probe::new(self.pair))
     }
 
     fn wall_probe(&self, wall: usize) -> Option<Box<dyn ContactProbe>> {
         let &(kernel, _) = self.walls.of(wall)?;
-        Some(Box::new(Probe {
-            kernel,
-            history: K::History::default(),
-        }))
+        Some(Box::new(Probe::new(kernel)))
     }
 }

@@ -21,6 +21,7 @@
 pub mod elastic;
 mod kernel;
 pub mod keys;
+pub mod lanes;
 mod law;
 pub mod rolling;
 mod systems;

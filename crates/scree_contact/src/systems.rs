@@ -12,8 +12,12 @@ use scree_core::{Loads, Particles, Real, SimClock, Vec3, Vec4, items_per_task};
 use scree_walls::Walls;
 
 use crate::kernel::{ContactPoint, PairKernel};
+use crate::lanes::{
+    ContactLanes, LANES, RealLanes, Touching, lane_vec, lane_vecs, splat, vec_lanes,
+};
 use crate::rolling::{RollingContact, RollingResistance};
 use crate::wall::WallMaterials;
+use wide::CmpLt;
 
 /// Pair loops run as one task below this many pairs, else in tasks of [`PAIRS_PER_TASK`].
 const PARALLEL_PAIRS: usize = 16384;
@@ -151,14 +155,41 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
         .zip(optional_chunks(torque_arm, task, tasks).zip(optional_chunks(rolling, task, tasks)))
         .enumerate()
         .for_each(|(t, ((f, h), (mut arm, mut roll)))| {
-            for (local, (f, h)) in f.iter_mut().zip(h.iter_mut()).enumerate() {
-                let r = pair_force(&kernels, p, l, t * task + local, h, dt);
-                *f = r.force;
-                if let Some(a) = arm.as_deref_mut() {
-                    a[local] = r.torque_arm;
-                }
-                if let Some(q) = roll.as_deref_mut() {
-                    q[local] = r.rolling.extend(0.0);
+            for start in (0..f.len()).step_by(LANES) {
+                let m = (f.len() - start).min(LANES);
+                let r = pair_lanes::<K, R>(p, l, t * task + start, m);
+                let h = &mut h[start..start + m];
+                let mut lane_history: [K::History; LANES] =
+                    std::array::from_fn(|lane| h.get(lane).copied().unwrap_or_default());
+                let forces = r.forces(&kernels.pair, &mut lane_history, dt);
+                for lane in 0..m {
+                    let k = start + lane;
+                    let touching = r.touching.lanes[lane];
+                    h[lane] = if touching {
+                        lane_history[lane]
+                    } else {
+                        K::History::default()
+                    };
+                    f[k] = if touching {
+                        forces.force[lane]
+                    } else {
+                        Vec4::ZERO
+                    };
+                    if let Some(a) = arm.as_deref_mut() {
+                        a[k] = if touching {
+                            forces.torque_arm[lane]
+                        } else {
+                            Vec4::ZERO
+                        };
+                    }
+                    if let Some(q) = roll.as_deref_mut() {
+                        q[k] = if touching {
+                            r.rolling(&kernels.pair_rolling, &forces, lane, dt)
+                                .extend(0.0)
+                        } else {
+                            Vec4::ZERO
+                        };
+                    }
                 }
             }
         });
@@ -178,83 +209,142 @@ fn optional_chunks(
     }
 }
 
-/// What one pair contributes: see [`PairLoads`].
-struct PairResult {
-    force: Vec4,
-    torque_arm: Vec4,
-    rolling: Vec3,
-}
-
-/// Force of pair `k` on its particle i (w = |F_n|), its F_t × n (w = δn/2, m) and its rolling
-/// torque on i.
+/// The geometry of four consecutive candidate pairs, computed lane by lane with the scalar
+/// formulas (see [`crate::lanes`]).
 ///
 /// The contact point is the middle of the overlap, at R − δn/2 from each centre: the lever arms
 /// then add up to the centre distance, so a touching pair in rigid rotation has zero slip.
+struct PairLanes {
+    /// Lanes of touching pairs (padding lanes past the list's end are not touching).
+    touching: Touching,
+    contact: ContactLanes,
+    /// Half the overlaps δn/2, m.
+    half: RealLanes,
+    /// Radii of the spheres i, m.
+    radius: RealLanes,
+    /// ω_i − ω_j, rad/s, and 1/I_i + 1/I_j, 1/(kg·m²) (w), per lane.
+    relative_spin: [Vec4; LANES],
+}
+
+/// What four pairs contribute, lane by lane: see [`PairLoads`].
+struct PairLaneLoads {
+    /// Force on i (xyz), N, and |F_n| (w), N.
+    force: [Vec4; LANES],
+    /// F_t × n (xyz), N, and δn/2 (w), m.
+    torque_arm: [Vec4; LANES],
+    /// |F_n| per lane, N.
+    normal_force: [Real; LANES],
+}
+
+/// The geometry of the `m` (1 to [`LANES`]) candidate pairs from pair `k0` on; the lanes past
+/// `m` repeat the last pair and are marked not touching.
 #[inline(always)]
-fn pair_force<K: PairKernel, R: RollingResistance>(
-    kernels: &Kernels<K, R>,
+fn pair_lanes<K: PairKernel, R: RollingResistance>(
     p: &Particles,
     list: &NeighborList,
-    k: usize,
-    history: &mut K::History,
-    dt: Real,
-) -> PairResult {
-    let (a, b) = (list.i[k] as usize, list.j[k] as usize);
-    let (pa, pb) = (p.position[a], p.position[b]);
-    let mut d = pa.truncate() - pb.truncate();
-    if let Some(s) = list.shift.get(k) {
-        d -= *s;
+    k0: usize,
+    m: usize,
+) -> PairLanes {
+    let pair = |lane: usize| k0 + lane.min(m - 1);
+    let a: [usize; LANES] = std::array::from_fn(|lane| list.i[pair(lane)] as usize);
+    let b: [usize; LANES] = std::array::from_fn(|lane| list.j[pair(lane)] as usize);
+    let xyz = |v: &[Vec4], s: [usize; LANES]| vec_lanes(s.map(|s| v[s].truncate()));
+    let w = |v: &[Vec4], s: [usize; LANES]| RealLanes::from(s.map(|s| v[s].w));
+    let mut d = xyz(&p.position, a) - xyz(&p.position, b);
+    if !list.shift.is_empty() {
+        d -= vec_lanes(std::array::from_fn(|lane| list.shift[pair(lane)]));
     }
-    let (ra, rb) = (pa.w, pb.w);
+    let (ra, rb) = (w(&p.position, a), w(&p.position, b));
     let reach = ra + rb;
-    let dist2 = d.length_squared();
-    if dist2 >= reach * reach {
-        *history = K::History::default();
-        return PairResult {
-            force: Vec4::ZERO,
-            torque_arm: Vec4::ZERO,
-            rolling: Vec3::ZERO,
-        };
-    }
+    let dist2 = d.mag_sq();
+    let in_list = RealLanes::from([0.0, 1.0, 2.0, 3.0]).cmp_lt(splat(m as Real));
+    let touching = Touching::from_mask(dist2.cmp_lt(reach * reach) & in_list);
     let dist = dist2.sqrt();
-    let normal = d / dist;
+    let normal = d * (RealLanes::ONE / dist);
     let overlap = reach - dist;
-    let half = 0.5 * overlap;
-    let (va, vb) = (p.velocity[a], p.velocity[b]);
-    let (wa, wb) = (p.angular_velocity[a], p.angular_velocity[b]);
-    let mut velocity = va.truncate() - vb.truncate();
+    let half = splat(0.5) * overlap;
+    let mut velocity = xyz(&p.velocity, a) - xyz(&p.velocity, b);
+    let (wa, wb) = (xyz(&p.angular_velocity, a), xyz(&p.angular_velocity, b));
     if K::HAS_TANGENTIAL {
-        let spin = (ra - half) * wa.truncate() + (rb - half) * wb.truncate();
+        let spin = wa * (ra - half) + wb * (rb - half);
         velocity -= spin.cross(normal);
     }
     // Inverse masses are stored: m* = 1 / (1/m_a + 1/m_b).
-    let effective_radius = ra * rb / reach;
-    let contact = ContactPoint {
-        normal,
-        overlap,
-        velocity,
-        effective_radius,
-        effective_mass: 1.0 / (va.w + vb.w),
-    };
-    let f = kernels.pair.force(&contact, history, dt);
-    let total = f.normal * normal + f.tangential;
-    let rolling = if R::PAIR_TORQUE {
-        kernels.pair_rolling.pair_torque(&RollingContact {
-            normal,
-            relative_spin: wa.truncate() - wb.truncate(),
-            normal_force: f.normal.abs(),
-            effective_radius,
-            radius: ra,
-            inverse_inertia: wa.w + wb.w,
-            dt,
+    let effective_mass = RealLanes::ONE / (w(&p.velocity, a) + w(&p.velocity, b));
+    let relative_spin = if R::PAIR_TORQUE {
+        let (wa, wb) = (
+            a.map(|s| p.angular_velocity[s]),
+            b.map(|s| p.angular_velocity[s]),
+        );
+        std::array::from_fn(|lane| {
+            (wa[lane].truncate() - wb[lane].truncate()).extend(wa[lane].w + wb[lane].w)
         })
     } else {
-        Vec3::ZERO
+        [Vec4::ZERO; LANES]
     };
-    PairResult {
-        force: total.extend(f.normal.abs()),
-        torque_arm: f.tangential.cross(normal).extend(half),
-        rolling,
+    PairLanes {
+        touching,
+        contact: ContactLanes {
+            normal,
+            overlap,
+            velocity,
+            effective_radius: ra * rb / reach,
+            effective_mass,
+        },
+        half,
+        radius: ra,
+        relative_spin,
+    }
+}
+
+impl PairLanes {
+    /// The kernel's forces on the touching lanes, with their histories.
+    #[inline(always)]
+    fn forces<K: PairKernel>(
+        &self,
+        kernel: &K,
+        history: &mut [K::History; LANES],
+        dt: Real,
+    ) -> PairLaneLoads {
+        if self.touching.mask.none() {
+            return PairLaneLoads {
+                force: [Vec4::ZERO; LANES],
+                torque_arm: [Vec4::ZERO; LANES],
+                normal_force: [0.0; LANES],
+            };
+        }
+        let f = kernel.force_lanes(&self.contact, &self.touching, history, dt);
+        let normal = self.contact.normal;
+        let total = lane_vecs(normal * f.normal + f.tangential);
+        let magnitude = f.normal.abs().to_array();
+        let arm = lane_vecs(f.tangential.cross(normal));
+        let half = self.half.to_array();
+        PairLaneLoads {
+            force: std::array::from_fn(|l| total[l].extend(magnitude[l])),
+            torque_arm: std::array::from_fn(|l| arm[l].extend(half[l])),
+            normal_force: magnitude,
+        }
+    }
+
+    /// The rolling-resistance torque on i of lane `lane` (pair-torque models).
+    #[inline(always)]
+    fn rolling<R: RollingResistance>(
+        &self,
+        model: &R,
+        loads: &PairLaneLoads,
+        lane: usize,
+        dt: Real,
+    ) -> Vec3 {
+        let spin = self.relative_spin[lane];
+        model.pair_torque(&RollingContact {
+            normal: lane_vec(self.contact.normal, lane),
+            relative_spin: spin.truncate(),
+            normal_force: loads.normal_force[lane],
+            effective_radius: self.contact.effective_radius.to_array()[lane],
+            radius: self.radius.to_array()[lane],
+            inverse_inertia: spin.w,
+            dt,
+        })
     }
 }
 

@@ -20,9 +20,9 @@ use scree_core::{
 };
 
 /// Integration runs as one task below this many particles.
-const PARALLEL_PARTICLES: usize = 8192;
+const PARALLEL_PARTICLES: usize = 4096;
 /// Particles per rayon task of a parallel integration loop.
-const PARTICLES_PER_TASK: usize = 4096;
+const PARTICLES_PER_TASK: usize = 2048;
 
 /// Which integration systems a scene needs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -209,7 +209,13 @@ impl Wall {
             } => {
                 let rel = x - point;
                 let radial = rel - rel.dot(axis) * axis;
-                let dist = radial.length();
+                let dist2 = radial.length_squared();
+                // Most spheres are well inside: reject them before the square root.
+                let inner = radius - r;
+                if inner > 0.0 && dist2 <= inner * inner {
+                    return None;
+                }
+                let dist = dist2.sqrt();
                 let overlap = dist + r - radius;
                 if overlap <= 0.0 || dist == 0.0 {
                     return None;

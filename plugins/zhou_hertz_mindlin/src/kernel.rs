@@ -1,5 +1,9 @@
 //! Pure force functions of the law; no ECS, no allocation. The CPU systems call them per contact.
 
+use scree_contact::lanes::{
+    CmpEq, CmpGe, CmpLe, ContactLanes, ForceLanes, LANES, RealLanes, Touching, Vec3Lanes, splat,
+    vec_lanes,
+};
 use scree_contact::{ContactForce, ContactPoint, HasNormal, NormalForce, PairKernel};
 use scree_core::{Real, Vec3};
 
@@ -23,6 +27,20 @@ impl NormalForce for ZhouNormalKernel {
             * root
             * (2.0 / 3.0 * c.overlap - self.normal_damping * c.normal_velocity());
         if self.clamp { f.max(0.0) } else { f }
+    }
+
+    /// The same, four contacts at a time.
+    #[inline(always)]
+    fn normal_force_lanes(&self, c: &ContactLanes) -> RealLanes {
+        let root = (c.effective_radius * c.overlap).sqrt();
+        let f = splat(self.modulus)
+            * root
+            * (splat(2.0 / 3.0) * c.overlap - splat(self.normal_damping) * c.normal_velocity());
+        if self.clamp {
+            f.max(RealLanes::ZERO)
+        } else {
+            f
+        }
     }
 }
 
@@ -63,24 +81,53 @@ impl ZhouKernel {
         let turned = c.turn_into_tangent_plane(history.0);
         let mut ds = turned + c.slip_velocity() * dt;
         let limit = self.slip_limit(c.overlap);
-        let len = ds.length();
-        if len == 0.0 || limit <= 0.0 {
+        let len2 = ds.length_squared();
+        if len2 == 0.0 || limit <= 0.0 {
             history.0 = Vec3::ZERO;
             return Vec3::ZERO;
         }
-        let dir = ds / len;
+        let len = len2.sqrt();
+        // One division for both 1/|δs| = δs,max·q and |δs|/δs,max = |δs|²·q.
+        let q = 1.0 / (len * limit);
+        let dir = ds * (limit * q);
         let cap = self.sliding_friction * normal_force.abs();
         let magnitude = if len >= limit {
             ds = dir * limit;
             cap
         } else {
-            {
-                let rest = 1.0 - len / limit;
-                cap * (1.0 - rest * rest.sqrt())
-            }
+            let rest = 1.0 - len2 * q;
+            cap * (1.0 - rest * rest.sqrt())
         };
         history.0 = ds;
         -magnitude * dir
+    }
+
+    /// [`ZhouKernel::tangential_force`] of four contacts at a time, without branches: each
+    /// case is computed and the lanes pick theirs.
+    #[inline(always)]
+    pub fn tangential_force_lanes(
+        &self,
+        c: &ContactLanes,
+        normal_force: RealLanes,
+        history: &mut [TangentialDisplacement; LANES],
+        dt: Real,
+    ) -> Vec3Lanes {
+        let turned = c.turn_into_tangent_plane(vec_lanes(history.map(|h| h.0)));
+        let ds = turned + c.slip_velocity() * splat(dt);
+        let limit = splat(self.sliding_friction * self.slip_ratio) * c.overlap;
+        let len2 = ds.mag_sq();
+        let stuck = len2.cmp_eq(RealLanes::ZERO) | limit.cmp_le(RealLanes::ZERO);
+        let len = len2.sqrt();
+        let q = RealLanes::ONE / (len * limit);
+        let dir = ds * (limit * q);
+        let cap = splat(self.sliding_friction) * normal_force.abs();
+        let sliding = len.cmp_ge(limit);
+        let rest = RealLanes::ONE - len2 * q;
+        let magnitude = sliding.blend(cap, cap * (RealLanes::ONE - rest * rest.sqrt()));
+        let ds = Vec3Lanes::blend(sliding, dir * limit, ds);
+        let kept = Vec3Lanes::blend(stuck, Vec3Lanes::zero(), ds);
+        *history = scree_contact::lanes::lane_vecs(kept).map(TangentialDisplacement);
+        Vec3Lanes::blend(stuck, Vec3Lanes::zero(), dir * -magnitude)
     }
 }
 
@@ -106,6 +153,21 @@ impl PairKernel for ZhouKernel {
         ContactForce {
             normal,
             tangential: self.tangential_force(c, normal, history, dt),
+        }
+    }
+
+    #[inline(always)]
+    fn force_lanes(
+        &self,
+        c: &ContactLanes,
+        _: &Touching,
+        history: &mut [TangentialDisplacement; LANES],
+        dt: Real,
+    ) -> ForceLanes {
+        let normal = self.normal.normal_force_lanes(c);
+        ForceLanes {
+            normal,
+            tangential: self.tangential_force_lanes(c, normal, history, dt),
         }
     }
 }
