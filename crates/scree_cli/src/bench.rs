@@ -6,7 +6,8 @@ use std::time::Instant;
 use scree_broadphase::NeighborList;
 use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
-use scree_core::{SimClock, StepSystems};
+use scree_contact::PairLoads;
+use scree_core::{SimClock, StepSystems, Vec4};
 use scree_engine::{RunError, Simulation, time_step};
 use serde::Serialize;
 
@@ -42,8 +43,13 @@ pub struct BenchReport {
     pub backend: &'static str,
     /// Candidate pairs of the neighbour list at the end.
     pub candidate_pairs: usize,
+    /// Of those, the pairs touching at the end (a non-zero force).
+    pub touching_pairs: usize,
     /// Neighbour-list rebuilds during the timed steps.
     pub rebuilds: u64,
+    /// Resident memory of the process right after the timed steps, bytes (`None` where the
+    /// platform does not tell).
+    pub resident_memory_bytes: Option<u64>,
     /// Wall-clock seconds per set.
     pub seconds_per_set: SetSeconds,
     /// Warnings: a time step forced above the stability bound.
@@ -56,6 +62,19 @@ impl fmt::Display for BenchReport {
         writeln!(f, "steps                {}", self.steps)?;
         writeln!(f, "wall time            {:.3} s", self.wall_time_s)?;
         writeln!(f, "particle-steps/s     {:.4e}", self.particle_steps_per_s)?;
+        writeln!(
+            f,
+            "pairs                {} candidates, {} touching, {} rebuilds",
+            self.candidate_pairs, self.touching_pairs, self.rebuilds
+        )?;
+        if let Some(bytes) = self.resident_memory_bytes {
+            writeln!(
+                f,
+                "resident memory      {:.1} MB ({:.0} bytes per particle)",
+                bytes as f64 / 1e6,
+                bytes as f64 / self.particles.max(1) as f64
+            )?;
+        }
         writeln!(
             f,
             "threads              {} ({})",
@@ -114,6 +133,7 @@ pub fn run(
     let start = Instant::now();
     sim.run(steps);
     let wall = start.elapsed().as_secs_f64();
+    let resident_memory_bytes = memory_stats::memory_stats().map(|m| m.physical_mem as u64);
     let t = sim.set_times().unwrap_or_default().seconds;
     let particles = sim.particles().len();
     Ok(BenchReport {
@@ -124,7 +144,12 @@ pub fn run(
         threads: rayon::current_num_threads(),
         backend: "cpu",
         candidate_pairs: sim.world.resource::<NeighborList>().len(),
+        touching_pairs: sim
+            .world
+            .get_resource::<PairLoads>()
+            .map_or(0, |p| p.force.iter().filter(|f| **f != Vec4::ZERO).count()),
         rebuilds: sim.world.resource::<NeighborList>().rebuilds - rebuilds_before,
+        resident_memory_bytes,
         seconds_per_set: SetSeconds {
             broadphase: t[StepSystems::Broadphase as usize],
             contact: t[StepSystems::Contact as usize],

@@ -19,7 +19,7 @@
 // the linker from dropping their registrations.
 use scree_plugins as _;
 
-mod bench;
+pub mod bench;
 mod check;
 
 use std::path::{Path, PathBuf};

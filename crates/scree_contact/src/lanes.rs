@@ -7,7 +7,7 @@
 //! [`ContactPoint`] would. A law may evaluate its force the same way; the default evaluates the
 //! scalar kernel lane by lane.
 
-pub use ultraviolet::{DVec3x4 as Vec3Lanes, f64x4 as RealLanes};
+pub use ultraviolet::{DVec3x2 as Vec3Lanes, f64x2 as RealLanes};
 /// Lane-wise comparisons of [`RealLanes`], giving masks for `blend`.
 pub use wide::{CmpEq, CmpGe, CmpGt, CmpLe, CmpLt};
 
@@ -16,7 +16,7 @@ use scree_core::{Real, Vec3};
 use crate::kernel::{ContactForce, ContactPoint};
 
 /// Contacts evaluated together.
-pub const LANES: usize = 4;
+pub const LANES: usize = 2;
 
 /// Which lanes hold a touching contact: the others carry arbitrary values (NaN included) and
 /// their results are discarded.

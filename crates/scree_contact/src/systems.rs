@@ -154,45 +154,103 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
         .zip(history.history.par_chunks_mut(task))
         .zip(optional_chunks(torque_arm, task, tasks).zip(optional_chunks(rolling, task, tasks)))
         .enumerate()
-        .for_each(|(t, ((f, h), (mut arm, mut roll)))| {
-            for start in (0..f.len()).step_by(LANES) {
-                let m = (f.len() - start).min(LANES);
-                let r = pair_lanes::<K, R>(p, l, t * task + start, m);
-                let h = &mut h[start..start + m];
-                let mut lane_history: [K::History; LANES] =
-                    std::array::from_fn(|lane| h.get(lane).copied().unwrap_or_default());
-                let forces = r.forces(&kernels.pair, &mut lane_history, dt);
-                for lane in 0..m {
-                    let k = start + lane;
-                    let touching = r.touching.lanes[lane];
-                    h[lane] = if touching {
-                        lane_history[lane]
-                    } else {
-                        K::History::default()
-                    };
-                    f[k] = if touching {
-                        forces.force[lane]
-                    } else {
-                        Vec4::ZERO
-                    };
-                    if let Some(a) = arm.as_deref_mut() {
-                        a[k] = if touching {
-                            forces.torque_arm[lane]
-                        } else {
-                            Vec4::ZERO
-                        };
-                    }
-                    if let Some(q) = roll.as_deref_mut() {
-                        q[k] = if touching {
-                            r.rolling(&kernels.pair_rolling, &forces, lane, dt)
-                                .extend(0.0)
-                        } else {
-                            Vec4::ZERO
-                        };
-                    }
+        .for_each(|(t, ((force, history), (torque_arm, rolling)))| {
+            let mut out = TaskLoads::<K> {
+                force,
+                history,
+                torque_arm,
+                rolling,
+            };
+            // Touching pairs are gathered into groups of LANES, so that no lane is wasted on
+            // the candidates that do not touch (more than half of them in a dense bed).
+            let first = t * task;
+            let mut group = [0usize; LANES];
+            let mut filled = 0;
+            for local in 0..out.force.len() {
+                if !touches(p, l, first + local) {
+                    out.clear(local);
+                    continue;
+                }
+                group[filled] = local;
+                filled += 1;
+                if filled == LANES {
+                    out.evaluate(&kernels, p, l, first, &group, dt);
+                    filled = 0;
                 }
             }
+            if filled > 0 {
+                out.evaluate(&kernels, p, l, first, &group[..filled], dt);
+            }
         });
+}
+
+/// One task's share of the pair loop's outputs and histories (its pairs from `first` on).
+struct TaskLoads<'a, K: PairKernel> {
+    force: &'a mut [Vec4],
+    history: &'a mut [K::History],
+    torque_arm: Option<&'a mut [Vec4]>,
+    rolling: Option<&'a mut [Vec4]>,
+}
+
+impl<K: PairKernel> TaskLoads<'_, K> {
+    /// A pair that does not touch: no load, and its history forgotten.
+    #[inline(always)]
+    fn clear(&mut self, local: usize) {
+        self.force[local] = Vec4::ZERO;
+        self.history[local] = K::History::default();
+        if let Some(a) = self.torque_arm.as_deref_mut() {
+            a[local] = Vec4::ZERO;
+        }
+        if let Some(q) = self.rolling.as_deref_mut() {
+            q[local] = Vec4::ZERO;
+        }
+    }
+
+    /// Evaluates the touching pairs `locals` (1 to [`LANES`] of them, indices from the task's
+    /// first pair `first`) together and writes their loads and histories.
+    #[inline(always)]
+    fn evaluate<R: RollingResistance>(
+        &mut self,
+        kernels: &Kernels<K, R>,
+        p: &Particles,
+        list: &NeighborList,
+        first: usize,
+        locals: &[usize],
+        dt: Real,
+    ) {
+        let pairs: [usize; LANES] =
+            std::array::from_fn(|lane| first + locals[lane.min(locals.len() - 1)]);
+        let r = pair_lanes::<K, R>(p, list, pairs, locals.len());
+        let mut history: [K::History; LANES] = pairs.map(|k| self.history[k - first]);
+        let loads = r.forces(&kernels.pair, &mut history, dt);
+        for (lane, &local) in locals.iter().enumerate() {
+            self.force[local] = loads.force[lane];
+            self.history[local] = history[lane];
+            if let Some(a) = self.torque_arm.as_deref_mut() {
+                a[local] = loads.torque_arm[lane];
+            }
+            if let Some(q) = self.rolling.as_deref_mut() {
+                q[local] = r
+                    .rolling(&kernels.pair_rolling, &loads, lane, dt)
+                    .extend(0.0);
+            }
+        }
+    }
+}
+
+/// Whether candidate pair `k` touches: the same test, on the same numbers, as [`pair_lanes`]'s.
+#[inline(always)]
+fn touches(p: &Particles, list: &NeighborList, k: usize) -> bool {
+    let (pa, pb) = (
+        p.position[list.i[k] as usize],
+        p.position[list.j[k] as usize],
+    );
+    let mut d = pa.truncate() - pb.truncate();
+    if let Some(s) = list.shift.get(k) {
+        d -= *s;
+    }
+    let reach = pa.w + pb.w;
+    d.length_squared() < reach * reach
 }
 
 /// `v` in chunks of `task`, or `tasks` times `None` when `v` is empty (an output the law
@@ -236,16 +294,16 @@ struct PairLaneLoads {
     normal_force: [Real; LANES],
 }
 
-/// The geometry of the `m` (1 to [`LANES`]) candidate pairs from pair `k0` on; the lanes past
-/// `m` repeat the last pair and are marked not touching.
+/// The geometry of the candidate pairs `pairs`, the first `m` of them real; the lanes past `m`
+/// repeat a real pair and are marked not touching.
 #[inline(always)]
 fn pair_lanes<K: PairKernel, R: RollingResistance>(
     p: &Particles,
     list: &NeighborList,
-    k0: usize,
+    pairs: [usize; LANES],
     m: usize,
 ) -> PairLanes {
-    let pair = |lane: usize| k0 + lane.min(m - 1);
+    let pair = |lane: usize| pairs[lane];
     let a: [usize; LANES] = std::array::from_fn(|lane| list.i[pair(lane)] as usize);
     let b: [usize; LANES] = std::array::from_fn(|lane| list.j[pair(lane)] as usize);
     let xyz = |v: &[Vec4], s: [usize; LANES]| vec_lanes(s.map(|s| v[s].truncate()));
@@ -257,7 +315,8 @@ fn pair_lanes<K: PairKernel, R: RollingResistance>(
     let (ra, rb) = (w(&p.position, a), w(&p.position, b));
     let reach = ra + rb;
     let dist2 = d.mag_sq();
-    let in_list = RealLanes::from([0.0, 1.0, 2.0, 3.0]).cmp_lt(splat(m as Real));
+    let in_list = RealLanes::from(std::array::from_fn::<Real, LANES, _>(|l| l as Real))
+        .cmp_lt(splat(m as Real));
     let touching = Touching::from_mask(dist2.cmp_lt(reach * reach) & in_list);
     let dist = dist2.sqrt();
     let normal = d * (RealLanes::ONE / dist);
