@@ -70,7 +70,7 @@ pub fn check_registration(reg: &LawRegistration) {
     let case = case_of(reg);
     examples_parse_into_their_own_model(&case);
     zero_force_at_zero_overlap_small_repulsion_at_tiny_overlap(&case);
-    four_contacts_at_a_time_are_one_at_a_time_bit_for_bit(&case);
+    contacts_in_lanes_are_one_at_a_time_bit_for_bit(&case);
     oblique_spinning_impacts_respect_coulomb_newton_and_energy(&case);
     swapping_the_ids_of_a_pair_mirrors_the_forces(&case);
     walls::check(reg, &case);
@@ -258,48 +258,52 @@ fn zero_force_at_zero_overlap_small_repulsion_at_tiny_overlap(case: &LawCase) {
     }
 }
 
-/// The pair loop evaluates contacts four at a time ([`scree_contact::PairKernel::force_lanes`]),
+/// The pair loop evaluates contacts in SIMD lanes ([`scree_contact::PairKernel::force_lanes`]),
 /// walls and probes one at a time: both must give the same bits, step after step (the history
-/// included), for the pair and the wall kernels, sticking, sliding and at rest.
-fn four_contacts_at_a_time_are_one_at_a_time_bit_for_bit(case: &LawCase) {
+/// included), for the pair and the wall kernels, at rest, sticking and sliding.
+fn contacts_in_lanes_are_one_at_a_time_bit_for_bit(case: &LawCase) {
     let config = case.config();
     let law = config.contact.build(&WallMaterials::plain(1)).unwrap();
     let (m, r, v) = (mass(R), R, case.speed);
+    // Case c: a normal turning about a tilted axis, an overlap growing then shrinking, a slip of
+    // 0, 0.01, 0.1 and 1 times the impact speed (at rest, sticking, sliding).
+    const SLIP: [Real; 4] = [0.0, 0.01, 0.1, 1.0];
     for (what, r_eff, m_eff) in [("pair", 0.5 * r, 0.5 * m), ("wall", r, m)] {
         let probe = || match what {
             "pair" => law.pair_probe(),
             _ => law.wall_probe(0).expect("one wall"),
         };
-        let mut four = probe();
-        let mut one: Vec<_> = (0..LANES).map(|_| probe()).collect();
-        // Lane l: a normal turning about a tilted axis, an overlap growing then shrinking, a
-        // slip of 0, 0.01, 0.1 and 1 times the impact speed (at rest, sticking, sliding).
-        let contact = |l: usize, step: usize| {
-            let (t, lane) = (step as Real, l as Real);
-            let angle = 0.01 * t * (1.0 + lane);
-            let normal = Vec3::new(angle.sin(), angle.cos(), 0.1 * lane).normalize();
-            let slip = [0.0, 0.01, 0.1, 1.0][l] * v;
+        let contact = |c: usize, step: usize| {
+            let (t, k) = (step as Real, c as Real);
+            let angle = 0.01 * t * (1.0 + k);
+            let normal = Vec3::new(angle.sin(), angle.cos(), 0.1 * k).normalize();
             let along = Vec3::new(angle.cos(), -angle.sin(), 0.3).normalize();
             ContactPoint {
                 normal,
                 overlap: 0.02 * r * (1e-3 + (t / 40.0 * std::f64::consts::PI).sin().abs()),
-                velocity: slip * along - 0.1 * v * (t / 20.0).cos() * normal,
+                velocity: SLIP[c] * v * along - 0.1 * v * (t / 20.0).cos() * normal,
                 effective_radius: r_eff,
                 effective_mass: m_eff,
             }
         };
-        for step in 0..80 {
-            let c: [ContactPoint; LANES] = std::array::from_fn(|l| contact(l, step));
-            let lanes = four.force_lanes(&c, 1e-6);
-            for l in 0..LANES {
-                let single = one[l].force(&c[l], 1e-6);
-                assert!(
-                    lanes[l] == single,
-                    "{} {what}: lane {l} at step {step}: four at a time {:?}, one at a time {:?}",
-                    case.name,
-                    lanes[l],
-                    single
-                );
+        for first in (0..SLIP.len()).step_by(LANES) {
+            let cases: [usize; LANES] = std::array::from_fn(|l| (first + l) % SLIP.len());
+            let mut lanes = probe();
+            let mut one: Vec<_> = cases.iter().map(|_| probe()).collect();
+            for step in 0..80 {
+                let c = cases.map(|c| contact(c, step));
+                let together = lanes.force_lanes(&c, 1e-6);
+                for l in 0..LANES {
+                    let single = one[l].force(&c[l], 1e-6);
+                    assert!(
+                        together[l] == single,
+                        "{} {what}: slip case {} at step {step}: in lanes {:?}, one at a time {:?}",
+                        case.name,
+                        cases[l],
+                        together[l],
+                        single
+                    );
+                }
             }
         }
     }

@@ -106,7 +106,7 @@ pub trait PairKernel: Copy + Send + Sync + 'static {
     /// Force of one touching contact (`c.overlap > 0`); `dt` is the time step, s.
     fn force(&self, c: &ContactPoint, history: &mut Self::History, dt: Real) -> ContactForce;
 
-    /// Forces of four contacts at once, what the pair loop calls: lane by lane, bit for bit,
+    /// Forces of [`LANES`] contacts at once, what the pair loop calls: lane by lane, bit for bit,
     /// what [`PairKernel::force`] gives, for the lanes `touching` marks (the others' results
     /// and histories are discarded). The default calls [`PairKernel::force`] on each touching
     /// lane; a law overrides it with SIMD arithmetic (see [`crate::lanes`]) where that pays, and
@@ -134,7 +134,7 @@ pub trait NormalForce: Copy + Send + Sync + std::fmt::Debug + 'static {
     /// Normal force of a touching contact along `c.normal`, N (positive repels).
     fn normal_force(&self, c: &ContactPoint) -> Real;
 
-    /// Normal forces of four contacts, lane by lane what [`NormalForce::normal_force`] gives
+    /// Normal forces of [`LANES`] contacts, lane by lane what [`NormalForce::normal_force`] gives
     /// (see [`PairKernel::force_lanes`]); the default evaluates it lane by lane.
     #[inline(always)]
     fn normal_force_lanes(&self, c: &ContactLanes) -> RealLanes {

@@ -1,11 +1,17 @@
-//! Four contacts at once: the structure-of-arrays form the pair loop hands to
+//! Two contacts at once: the structure-of-arrays form the pair loop hands to
 //! [`PairKernel::force_lanes`](crate::PairKernel::force_lanes).
 //!
-//! The pair loop takes the candidate pairs four at a time and computes their geometry with
-//! SIMD arithmetic (`wide`'s `f64x4` through `ultraviolet`'s `DVec3x4`): every operation is the
-//! IEEE operation the scalar code does, in the same order, so a lane holds bit for bit what
-//! [`ContactPoint`] would. A law may evaluate its force the same way; the default evaluates the
-//! scalar kernel lane by lane.
+//! The pair loop gathers the touching candidate pairs into groups of [`LANES`] and computes
+//! their geometry with SIMD arithmetic (`wide`'s `f64x2` through `ultraviolet`'s `DVec3x2`):
+//! every operation is the IEEE operation the scalar code does, in the same order, so a lane
+//! holds bit for bit what [`ContactPoint`] would. A law may evaluate its force the same way; the
+//! default evaluates the scalar kernel lane by lane.
+//!
+//! Why two lanes: on the 2-core AMD EPYC machine of `docs/performance.md` the base drum's
+//! contact set took 4.66 s per 4000 steps with four lanes built for AVX2
+//! (`-C target-cpu=native`), 4.6 s with four lanes on x86-64's baseline SSE2 (vectors of four
+//! spill the 16 registers) and 3.9 s with two; the scalar loop took 4.6 s. Two lanes are also
+//! what every x86-64 and aarch64 processor has.
 
 pub use ultraviolet::{DVec3x2 as Vec3Lanes, f64x2 as RealLanes};
 /// Lane-wise comparisons of [`RealLanes`], giving masks for `blend`.
@@ -44,7 +50,7 @@ impl Touching {
     }
 }
 
-/// Four contacts as seen from their bodies i, lane by lane what [`ContactPoint`] holds (same
+/// [`LANES`] contacts as seen from their bodies i, lane by lane what [`ContactPoint`] holds (same
 /// meanings, same units).
 #[derive(Debug, Clone, Copy)]
 pub struct ContactLanes {
@@ -83,7 +89,7 @@ impl ContactLanes {
         Vec3Lanes::blend(l2.cmp_gt(RealLanes::ZERO), turned, Vec3Lanes::zero())
     }
 
-    /// Four contacts as lanes.
+    /// [`LANES`] contacts as lanes.
     pub fn from_points(c: &[ContactPoint; LANES]) -> Self {
         Self {
             normal: vec_lanes(c.map(|c| c.normal)),
@@ -117,7 +123,7 @@ pub struct ForceLanes {
 }
 
 impl ForceLanes {
-    /// Four scalar results as lanes.
+    /// [`LANES`] scalar results as lanes.
     pub fn from_forces(f: [ContactForce; LANES]) -> Self {
         Self {
             normal: RealLanes::from(f.map(|f| f.normal)),
@@ -126,7 +132,7 @@ impl ForceLanes {
     }
 }
 
-/// Four vectors as lanes.
+/// [`LANES`] vectors as lanes.
 #[inline(always)]
 pub fn vec_lanes(v: [Vec3; LANES]) -> Vec3Lanes {
     Vec3Lanes::new(
@@ -142,7 +148,7 @@ pub fn lane_vec(v: Vec3Lanes, l: usize) -> Vec3 {
     Vec3::new(v.x.to_array()[l], v.y.to_array()[l], v.z.to_array()[l])
 }
 
-/// The lanes of `v` as four vectors.
+/// The lanes of `v` as [`LANES`] vectors.
 #[inline(always)]
 pub fn lane_vecs(v: Vec3Lanes) -> [Vec3; LANES] {
     let (x, y, z) = (v.x.to_array(), v.y.to_array(), v.z.to_array());

@@ -119,8 +119,8 @@ pub trait InstalledLaw: Send + Sync {
 pub trait ContactProbe {
     /// Force of the contact for this step; `dt` in s.
     fn force(&mut self, c: &ContactPoint, dt: Real) -> ContactForce;
-    /// Forces of four touching contacts through [`PairKernel::force_lanes`], as the pair loop
-    /// evaluates them, with four histories of their own (apart from [`ContactProbe::force`]'s).
+    /// Forces of [`LANES`] touching contacts through [`PairKernel::force_lanes`], as the pair
+    /// loop evaluates them, with histories of their own (apart from [`ContactProbe::force`]'s).
     fn force_lanes(&mut self, c: &[ContactPoint; LANES], dt: Real) -> [ContactForce; LANES];
     /// Forgets the histories (the contacts opened).
     fn reset(&mut self);

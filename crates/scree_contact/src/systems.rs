@@ -267,7 +267,7 @@ fn optional_chunks(
     }
 }
 
-/// The geometry of four consecutive candidate pairs, computed lane by lane with the scalar
+/// The geometry of [`LANES`] touching candidate pairs, computed lane by lane with the scalar
 /// formulas (see [`crate::lanes`]).
 ///
 /// The contact point is the middle of the overlap, at R − δn/2 from each centre: the lever arms
@@ -284,7 +284,7 @@ struct PairLanes {
     relative_spin: [Vec4; LANES],
 }
 
-/// What four pairs contribute, lane by lane: see [`PairLoads`].
+/// What [`LANES`] pairs contribute, lane by lane: see [`PairLoads`].
 struct PairLaneLoads {
     /// Force on i (xyz), N, and |F_n| (w), N.
     force: [Vec4; LANES],

@@ -29,7 +29,7 @@ impl NormalForce for ZhouNormalKernel {
         if self.clamp { f.max(0.0) } else { f }
     }
 
-    /// The same, four contacts at a time.
+    /// The same, [`LANES`] contacts at a time.
     #[inline(always)]
     fn normal_force_lanes(&self, c: &ContactLanes) -> RealLanes {
         let root = (c.effective_radius * c.overlap).sqrt();
@@ -102,7 +102,7 @@ impl ZhouKernel {
         -magnitude * dir
     }
 
-    /// [`ZhouKernel::tangential_force`] of four contacts at a time, without branches: each
+    /// [`ZhouKernel::tangential_force`] of [`LANES`] contacts at a time, without branches: each
     /// case is computed and the lanes pick theirs.
     #[inline(always)]
     pub fn tangential_force_lanes(
