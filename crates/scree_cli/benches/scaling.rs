@@ -7,7 +7,7 @@
 //!     out/state-d210/checkpoint out/state-d1mm/checkpoint
 //! ```
 //!
-//! Writes `scaling.csv` (one row per state and thread count: particles, steps, particle-steps
+//! Paths are relative to the repository root. Writes `scaling.csv` (one row per state and thread count: particles, steps, particle-steps
 //! per second, ns per particle-step, the per-set seconds, candidate and touching pairs, the
 //! resident memory after the timed steps) and `scaling.png` (ns per particle-step against the
 //! particle count, one line per thread count) to the `--out` folder. Each state is timed at the
@@ -30,12 +30,16 @@ struct Row {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1).filter(|a| a != "--bench");
-    let (mut steps, mut out, mut threads, mut states) =
-        (2000_u64, PathBuf::from("scaling"), vec![1, 2], Vec::new());
+    let (mut steps, mut out, mut threads, mut states) = (
+        2000_u64,
+        from_root("out/scaling"),
+        vec![1, 2],
+        Vec::<String>::new(),
+    );
     while let Some(a) = args.next() {
         match a.as_str() {
             "--steps" => steps = args.next().ok_or("--steps N")?.parse()?,
-            "--out" => out = args.next().ok_or("--out DIR")?.into(),
+            "--out" => out = from_root(&args.next().ok_or("--out DIR")?),
             "--threads" => {
                 threads = args
                     .next()
@@ -44,7 +48,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     .map(str::parse)
                     .collect::<Result<_, _>>()?
             }
-            _ => states.push(PathBuf::from(a)),
+            _ => states.push(a),
         }
     }
     if states.is_empty() {
@@ -54,8 +58,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     std::fs::create_dir_all(&out)?;
     let mut rows = Vec::new();
-    for path in &states {
-        let (checkpoint, file) = scree_engine::read_checkpoint(path)?;
+    for name in &states {
+        let (checkpoint, _) = scree_engine::read_checkpoint(&from_root(name))?;
         let config = scree_engine::checkpoint_config(&checkpoint, &[], &[], "a benchmark")?;
         // Twenty steps first, for the particle count (and to touch the memory once).
         let particles = bench::run(&config, Some(&checkpoint), 20)?.particles as u64;
@@ -65,13 +69,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
             let report = pool.install(|| bench::run(&config, Some(&checkpoint), n))?;
             eprintln!(
-                "{} ({} particles), {t} threads: {:.3e} particle-steps/s",
-                file.display(),
-                report.particles,
-                report.particle_steps_per_s
+                "{name} ({} particles), {t} threads: {:.3e} particle-steps/s",
+                report.particles, report.particle_steps_per_s
             );
             rows.push(Row {
-                state: file.display().to_string(),
+                state: name.clone(),
                 report,
             });
         }
@@ -80,6 +82,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     render_atomic(&out.join("scaling.png"), |p| draw(p, &rows, &threads))?;
     eprintln!("written: {}/scaling.csv, scaling.png", out.display());
     Ok(())
+}
+
+/// `path` relative to the repository root (cargo runs benches in the crate's folder).
+fn from_root(path: &str) -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    root.join(path)
 }
 
 fn write_csv(path: &Path, rows: &[Row]) -> std::io::Result<()> {
