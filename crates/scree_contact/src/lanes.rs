@@ -7,11 +7,11 @@
 //! holds bit for bit what [`ContactPoint`] would. A law may evaluate its force the same way; the
 //! default evaluates the scalar kernel lane by lane.
 //!
-//! Why two lanes: on the 2-core AMD EPYC machine of `docs/performance.md` the base drum's
-//! contact set took 4.66 s per 4000 steps with four lanes built for AVX2
-//! (`-C target-cpu=native`), 4.6 s with four lanes on x86-64's baseline SSE2 (vectors of four
-//! spill the 16 registers) and 3.9 s with two; the scalar loop took 4.6 s. Two lanes are also
-//! what every x86-64 and aarch64 processor has.
+//! Why two lanes: on the 2-core AMD EPYC machine of `docs/performance.md` four lanes were
+//! 15–20 % slower than two for the base drum's contact set, on x86-64's baseline SSE2 (vectors
+//! of four spill the 16 registers) and built for AVX2 (`-C target-cpu=native`) alike; two lanes
+//! made the set 1.19 times as fast as the scalar loop. Two lanes are also what every x86-64 and
+//! aarch64 processor has.
 
 pub use ultraviolet::{DVec3x2 as Vec3Lanes, f64x2 as RealLanes};
 /// Lane-wise comparisons of [`RealLanes`], giving masks for `blend`.

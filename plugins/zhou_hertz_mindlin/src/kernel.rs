@@ -87,15 +87,13 @@ impl ZhouKernel {
             return Vec3::ZERO;
         }
         let len = len2.sqrt();
-        // One division for both 1/|δs| = δs,max·q and |δs|/δs,max = |δs|²·q.
-        let q = 1.0 / (len * limit);
-        let dir = ds * (limit * q);
+        let dir = ds / len;
         let cap = self.sliding_friction * normal_force.abs();
         let magnitude = if len >= limit {
             ds = dir * limit;
             cap
         } else {
-            let rest = 1.0 - len2 * q;
+            let rest = 1.0 - len / limit;
             cap * (1.0 - rest * rest.sqrt())
         };
         history.0 = ds;
@@ -118,11 +116,10 @@ impl ZhouKernel {
         let len2 = ds.mag_sq();
         let stuck = len2.cmp_eq(RealLanes::ZERO) | limit.cmp_le(RealLanes::ZERO);
         let len = len2.sqrt();
-        let q = RealLanes::ONE / (len * limit);
-        let dir = ds * (limit * q);
+        let dir = ds / len;
         let cap = splat(self.sliding_friction) * normal_force.abs();
         let sliding = len.cmp_ge(limit);
-        let rest = RealLanes::ONE - len2 * q;
+        let rest = RealLanes::ONE - len / limit;
         let magnitude = sliding.blend(cap, cap * (RealLanes::ONE - rest * rest.sqrt()));
         let ds = Vec3Lanes::blend(sliding, dir * limit, ds);
         let kept = Vec3Lanes::blend(stuck, Vec3Lanes::zero(), ds);
