@@ -57,6 +57,30 @@ struct SceneArgs {
     /// in the summary instead of a refusal.
     #[arg(long)]
     force: bool,
+    /// Where the step runs: the CPU, the GPU, or a hardware GPU if there is one.
+    #[arg(long, value_enum, default_value_t = BackendArg::Cpu)]
+    backend: BackendArg,
+}
+
+/// `--backend`: where the step runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum BackendArg {
+    /// The CPU (f64), on `--threads` threads.
+    Cpu,
+    /// The GPU through wgpu (Vulkan, Metal, DX12); an error without one.
+    Gpu,
+    /// A hardware GPU if one is found, else the CPU.
+    Auto,
+}
+
+impl From<BackendArg> for scree_config::Backend {
+    fn from(b: BackendArg) -> Self {
+        match b {
+            BackendArg::Cpu => Self::Cpu,
+            BackendArg::Gpu => Self::Gpu,
+            BackendArg::Auto => Self::Auto,
+        }
+    }
 }
 
 impl SceneArgs {
@@ -73,6 +97,7 @@ impl SceneArgs {
     fn load_with_warnings(&self) -> Result<(SceneConfig, Vec<String>), ConfigError> {
         let (mut config, warnings) = scree_config::load(&self.file, &self.set)?;
         config.flags.force = self.force;
+        config.flags.backend = self.backend.into();
         Ok((config, warnings))
     }
 }
@@ -105,6 +130,9 @@ struct SceneOrCheckpoint {
     /// in the summary instead of a refusal (needed again to resume such a run).
     #[arg(long)]
     force: bool,
+    /// Where the step runs: the CPU, the GPU, or a hardware GPU if there is one.
+    #[arg(long, value_enum, default_value_t = BackendArg::Cpu)]
+    backend: BackendArg,
 }
 
 impl SceneOrCheckpoint {
@@ -121,6 +149,7 @@ impl SceneOrCheckpoint {
                 let mut config =
                     scree_engine::checkpoint_config(&checkpoint, &self.set, allowed, purpose)?;
                 config.flags.force = self.force;
+                config.flags.backend = self.backend.into();
                 tracing::info!(
                     "{} holds step {} (t = {:.6} s; {})",
                     file.display(),
@@ -135,6 +164,7 @@ impl SceneOrCheckpoint {
                     file: file.clone(),
                     set: self.set.clone(),
                     force: self.force,
+                    backend: self.backend,
                 }
                 .load()?,
                 None,

@@ -244,6 +244,21 @@ pub struct RunFlags {
     /// Run with a time step above the stability bound of 10 steps per collision, recording a
     /// warning instead of refusing (`--force`).
     pub force: bool,
+    /// Where the step runs (`--backend`).
+    pub backend: Backend,
+}
+
+/// Where a simulation's step runs: a run flag, so a checkpoint never ties a run to a backend.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Backend {
+    /// The CPU, on the configured threads (f64): the reference.
+    #[default]
+    Cpu,
+    /// The GPU through wgpu (f32 arithmetic, fixed-point positions); an error if there is none.
+    Gpu,
+    /// A hardware GPU if one is found, else the CPU (the choice is logged).
+    Auto,
 }
 
 impl TimeConfig {

@@ -1,5 +1,6 @@
 use scree_core::{Real, Vec3};
 
+use crate::gpu::KernelWgsl;
 use crate::lanes::{ContactLanes, ForceLanes, LANES, RealLanes, Touching};
 
 /// Geometry and kinematics of one contact, as seen from body i (a particle) against body j
@@ -127,6 +128,12 @@ pub trait PairKernel: Copy + Send + Sync + 'static {
             }
         }))
     }
+
+    /// The kernel's force law as WGSL with its parameters, for the GPU backend (see
+    /// [`crate::gpu`]); `None` (the default) keeps the law on the CPU.
+    fn wgsl(&self) -> Option<KernelWgsl> {
+        None
+    }
 }
 
 /// The normal part of a law, on its own: what a law installs when μ = 0.
@@ -141,6 +148,13 @@ pub trait NormalForce: Copy + Send + Sync + std::fmt::Debug + 'static {
         RealLanes::from(std::array::from_fn::<Real, LANES, _>(|l| {
             self.normal_force(&c.lane(l))
         }))
+    }
+
+    /// The law as WGSL with the parameters of this normal part, for the GPU backend (the
+    /// frictionless kernel [`NormalOnly`] uses only its `law_normal_force`); `None` (the
+    /// default) keeps the law on the CPU.
+    fn wgsl(&self) -> Option<KernelWgsl> {
+        None
     }
 }
 
@@ -173,5 +187,9 @@ impl<N: NormalForce> PairKernel for NormalOnly<N> {
             normal: self.0.normal_force_lanes(c),
             tangential: crate::lanes::Vec3Lanes::zero(),
         }
+    }
+
+    fn wgsl(&self) -> Option<KernelWgsl> {
+        self.0.wgsl()
     }
 }

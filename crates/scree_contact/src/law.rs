@@ -3,9 +3,11 @@ use std::fmt;
 use bevy_ecs::prelude::World;
 use scree_core::{
     ConfigResult, Real, StepSchedule, StepSystems, register_state, register_state_check,
+    short_type_name,
 };
 use scree_walls::Walls;
 
+use crate::gpu::{GpuLaw, GpuMaterial, GpuRolling, KernelWgsl};
 use crate::kernel::{ContactForce, ContactPoint, NormalForce, NormalOnly, PairKernel};
 use crate::lanes::{ContactLanes, LANES, Touching, lane_vecs};
 use crate::rolling::{NoRolling, RollingResistance};
@@ -113,6 +115,10 @@ pub trait InstalledLaw: Send + Sync {
     /// A probe evaluating the kernel of wall `wall` (the scene's order of walls) with its own
     /// history; `None` when there is no such wall.
     fn wall_probe(&self, wall: usize) -> Option<Box<dyn ContactProbe>>;
+
+    /// The law as the GPU backend composes it, or why it cannot run there (a kernel without
+    /// WGSL, a rolling model the GPU does not have).
+    fn gpu(&self) -> Result<GpuLaw, String>;
 }
 
 /// Evaluates a law's kernel on one contact at a time, keeping that contact's history.
@@ -302,5 +308,46 @@ impl<K: PairKernel, R: RollingResistance> InstalledLaw for LawBundle<K, R> {
     fn wall_probe(&self, wall: usize) -> Option<Box<dyn ContactProbe>> {
         let &(kernel, _) = self.walls.of(wall)?;
         Some(Box::new(Probe::new(kernel)))
+    }
+
+    fn gpu(&self) -> Result<GpuLaw, String> {
+        let material = |kernel: &K, rolling: &R| -> Result<(KernelWgsl, GpuMaterial), String> {
+            let wgsl = kernel.wgsl().ok_or_else(|| {
+                format!(
+                    "its kernel {} has no WGSL (a law runs on the GPU when its kernel implements \
+                     `PairKernel::wgsl`)",
+                    short_type_name::<K>()
+                )
+            })?;
+            let rolling_friction = match rolling.gpu() {
+                GpuRolling::None => 0.0,
+                GpuRolling::OwnSpinCap(mu) => mu as f32,
+                GpuRolling::Unsupported(name) => {
+                    return Err(format!("the GPU backend has no rolling model {name}"));
+                }
+            };
+            let params = wgsl.params;
+            Ok((
+                wgsl,
+                GpuMaterial {
+                    law: params,
+                    rolling_friction,
+                },
+            ))
+        };
+        let (wgsl, pair) = material(&self.pair, &self.pair_rolling)?;
+        let walls = (0..self.walls.walls())
+            .map(|w| {
+                let (kernel, rolling) = self.walls.of(w).expect("wall index in range");
+                material(kernel, rolling).map(|(_, m)| m)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(GpuLaw {
+            source: wgsl.source,
+            tangential: K::HAS_TANGENTIAL,
+            rolling: R::SPIN_CAP,
+            pair,
+            walls,
+        })
     }
 }

@@ -19,6 +19,7 @@
 //! run for every registered law. See `docs/adding-a-contact-law.md`.
 
 pub mod elastic;
+pub mod gpu;
 mod kernel;
 pub mod keys;
 pub mod lanes;

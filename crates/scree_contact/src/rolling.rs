@@ -15,6 +15,8 @@ use std::fmt;
 
 use scree_core::{Real, Vec3};
 
+use crate::gpu::GpuRolling;
+
 /// What the rolling resistance of one contact sees.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RollingContact {
@@ -53,6 +55,11 @@ pub trait RollingResistance: Copy + Send + Sync + fmt::Debug + 'static {
     fn pair_torque(&self, _c: &RollingContact) -> Vec3 {
         Vec3::ZERO
     }
+
+    /// What the GPU backend runs for this model (the default: it has none).
+    fn gpu(&self) -> GpuRolling {
+        GpuRolling::Unsupported(scree_core::short_type_name::<Self>())
+    }
 }
 
 /// No rolling resistance.
@@ -62,6 +69,10 @@ pub struct NoRolling;
 impl RollingResistance for NoRolling {
     const PAIR_TORQUE: bool = false;
     const SPIN_CAP: bool = false;
+
+    fn gpu(&self) -> GpuRolling {
+        GpuRolling::None
+    }
 }
 
 /// Zhou et al. (1999): μr·R_i·|F_n| against each sphere's own spin, capped in integration.
@@ -78,6 +89,10 @@ impl RollingResistance for OwnSpinCap {
     #[inline(always)]
     fn own_spin_magnitude(&self, c: &RollingContact) -> Real {
         self.coefficient * c.radius * c.normal_force
+    }
+
+    fn gpu(&self) -> GpuRolling {
+        GpuRolling::OwnSpinCap(self.coefficient)
     }
 }
 

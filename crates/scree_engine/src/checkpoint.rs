@@ -29,6 +29,13 @@ impl Simulation {
         config: &SceneConfig,
         progress: String,
     ) -> Result<Checkpoint, RunError> {
+        if self.backend().backend == "gpu" {
+            return Err(RunError::Output(
+                "checkpoints of GPU runs are not written yet (the GPU's contact history has no \
+                 backend-neutral form): run this scene with `--backend cpu` where it needs one"
+                    .into(),
+            ));
+        }
         let clock = self.clock();
         let config = toml::to_string(config)
             .map_err(|e| RunError::Output(format!("the config does not serialise: {e}")))?;
@@ -49,6 +56,11 @@ impl Simulation {
         checkpoint: &Checkpoint,
     ) -> Result<Self, RunError> {
         let mut sim = Simulation::new(config)?;
+        if sim.backend().backend == "gpu" {
+            return Err(RunError::Output(
+                "resuming on the GPU is not available yet: resume with `--backend cpu`".into(),
+            ));
+        }
         restore_state(&mut sim.world, &checkpoint.parts).map_err(|e| {
             RunError::Output(format!("the checkpoint does not fit its own config: {e}"))
         })?;

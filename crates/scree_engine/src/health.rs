@@ -182,6 +182,7 @@ impl Simulation {
     /// check in the [`HealthRecord`]. On failure, names the particle, the step and the cause,
     /// and suggests what to change.
     pub fn check_health(&mut self, limits: &HealthLimits) -> Result<(), RunError> {
+        self.sync()?;
         let clock = self.clock();
         let dt = format_number(clock.dt);
         let diverged = |diagnosis: String| RunError::Diverged {

@@ -7,11 +7,13 @@
 //! translation, and rotation only for laws that make torques. [`Simulation::step`] runs the
 //! schedule once. The [`ScheduleManifest`] lists what was built (`scree schedule`).
 
+pub mod backend;
 pub mod checkpoint;
 pub mod health;
 pub mod runner;
 pub mod time_step;
 
+pub use backend::BackendReport;
 pub use checkpoint::{
     CHECKPOINT_FILE, RunControl, checkpoint_config, read_checkpoint, set_aside_damaged_checkpoint,
 };
@@ -30,7 +32,8 @@ pub use time_step::{
 use bevy_ecs::prelude::*;
 use scree_broadphase::BroadphaseConfig;
 use scree_config::{SceneConfig, SceneSetup};
-use scree_contact::{WallMaterials, registered_keys};
+use scree_contact::{KernelOutputs, WallMaterials, registered_keys};
+use scree_gpu::{GpuScene, GpuState};
 use scree_core::{
     ConfigError, ConfigResult, Gravity, Loads, Particles, Real, ScheduleManifest, SetTimes,
     SimClock, StepSchedule, StepSystems, register_state, register_state_check,
@@ -45,6 +48,7 @@ pub struct Simulation {
     pub world: World,
     schedule: StepSchedule,
     times: Option<SetTimes>,
+    backend: BackendReport,
 }
 
 /// Steps between two runs of the sample set (0: never): part of the state, so that a resumed or
@@ -103,6 +107,13 @@ impl Simulation {
         let law = config.contact.build(&materials)?;
         let broadphase =
             BroadphaseConfig::resolve(&config.broadphase, periodic, particles.max_radius())?;
+        let gpu = backend::choose(
+            config.flags.backend,
+            law.as_ref(),
+            &periodic,
+            &glued,
+            particles.len(),
+        )?;
 
         let mut world = World::new();
         let mut schedule = StepSchedule::new();
@@ -127,26 +138,65 @@ impl Simulation {
         world.insert_resource(HealthRecord::default());
         register_state::<HealthRecord>(&mut world, "health");
 
-        scree_broadphase::install(&mut schedule, &mut world, broadphase);
-        let outputs = law.install(&mut schedule, &mut world);
-        if walls.iter().any(|w| w.geometry_moves()) {
-            schedule.add(StepSystems::Wall, advance_walls);
-        }
-        world.insert_resource(Walls { walls });
-        register_state::<Walls>(&mut world, "walls");
-        if !glued.is_empty() {
-            // Before the drift: it gives the glued particles their wall's motion for the step.
-            schedule.add(StepSystems::Integrate, move_glued_particles);
-            world.insert_resource(glued);
-        }
-        // What is integrated follows from what the installed kernels produce.
-        scree_integrate::install(
-            &mut schedule,
-            IntegrateNeeds {
-                rotation: outputs.torques,
-                rolling: outputs.spin_capped_rolling,
-            },
-        );
+        let backend = match gpu {
+            Some((device, gpu_law)) => {
+                let adapter = device.adapter.clone();
+                let state = GpuState::new(
+                    device,
+                    &GpuScene {
+                        law: &gpu_law,
+                        particles: world.resource::<Particles>(),
+                        walls: &walls,
+                        gravity,
+                        dt,
+                    },
+                )
+                .map_err(|e| ConfigError::Invalid {
+                    key: "--backend".into(),
+                    message: e.to_string(),
+                })?;
+                let parts = state.parts();
+                scree_gpu::install_systems(&mut schedule, &mut world, state);
+                world.insert_resource(KernelOutputs {
+                    torques: parts.rotation(),
+                    spin_capped_rolling: parts.rolling,
+                    pair_rolling_torque: false,
+                });
+                if walls.iter().any(|w| w.geometry_moves()) {
+                    schedule.add(StepSystems::Wall, advance_walls);
+                }
+                world.insert_resource(Walls { walls });
+                register_state::<Walls>(&mut world, "walls");
+                BackendReport {
+                    backend: "gpu",
+                    adapter: Some(adapter),
+                }
+            }
+            None => {
+                scree_broadphase::install(&mut schedule, &mut world, broadphase);
+                let outputs = law.install(&mut schedule, &mut world);
+                if walls.iter().any(|w| w.geometry_moves()) {
+                    schedule.add(StepSystems::Wall, advance_walls);
+                }
+                world.insert_resource(Walls { walls });
+                register_state::<Walls>(&mut world, "walls");
+                if !glued.is_empty() {
+                    // Before the drift: it gives the glued particles their wall's motion for the
+                    // step.
+                    schedule.add(StepSystems::Integrate, move_glued_particles);
+                    world.insert_resource(glued);
+                }
+                // What is integrated follows from what the installed kernels produce.
+                scree_integrate::install(
+                    &mut schedule,
+                    IntegrateNeeds {
+                        rotation: outputs.torques,
+                        rolling: outputs.spin_capped_rolling,
+                    },
+                );
+                BackendReport::CPU
+            }
+        };
         schedule.add(StepSystems::Integrate, advance_clock);
         config
             .scene
@@ -155,6 +205,26 @@ impl Simulation {
             world,
             schedule,
             times: None,
+            backend,
+        })
+    }
+
+    /// The backend the step runs on.
+    pub fn backend(&self) -> &BackendReport {
+        &self.backend
+    }
+
+    /// Brings the CPU's particles and loads up to date with the GPU's (a no-op on the CPU
+    /// backend); an error is what the GPU flagged (a contact-history overflow, non-finite
+    /// velocities), as a divergence.
+    pub fn sync(&mut self) -> Result<(), RunError> {
+        scree_gpu::mirror(&mut self.world).map_err(|diagnosis| {
+            let clock = self.clock();
+            RunError::Diverged {
+                step: clock.step,
+                time: clock.time,
+                diagnosis,
+            }
         })
     }
 

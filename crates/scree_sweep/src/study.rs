@@ -453,6 +453,7 @@ impl Study {
             overrides: values.iter().flat_map(|v| v.set.iter().cloned()).collect(),
             flags: RunFlags {
                 force: values.iter().any(|v| v.force),
+                ..RunFlags::default()
             },
             seeds: if reference {
                 self.reference_seeds.clone()

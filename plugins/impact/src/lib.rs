@@ -245,6 +245,11 @@ impl ImpactScene {
                 });
             }
             sim.step();
+            // On the GPU backend, the particles the loop reads come back every step.
+            sim.sync().map_err(|e| ConfigError::Invalid {
+                key: "scene".into(),
+                message: e.to_string(),
+            })?;
             max_force = max_force.max(sim.loads().force[slot_a].truncate().dot(k.normal));
         }
         let after = kinematics(sim.particles(), self.target);

@@ -1,6 +1,25 @@
 //! Pure force functions of the law; no ECS, no allocation.
 
+use scree_contact::gpu::{GPU_LAW_PARAMS, KernelWgsl};
 use scree_contact::{ContactForce, ContactPoint, HasNormal, NormalForce, PairKernel};
+
+/// The law in WGSL, for the GPU backend (the same operations as this file, in f32).
+pub const LAW_WGSL: &str = include_str!("law.wgsl");
+
+/// The GPU parameters in the order `law.wgsl` reads them.
+fn gpu_params(normal: &LinearNormalKernel, tangential_stiffness: Real, friction: Real) -> KernelWgsl {
+    let mut params = [0.0; GPU_LAW_PARAMS];
+    params[..4].copy_from_slice(&[
+        normal.stiffness as f32,
+        normal.damping_ratio as f32,
+        tangential_stiffness as f32,
+        friction as f32,
+    ]);
+    KernelWgsl {
+        source: LAW_WGSL,
+        params,
+    }
+}
 use scree_core::{Real, Vec3};
 
 /// Linear spring and dashpot along the normal: the whole law when μ = 0.
@@ -18,6 +37,10 @@ impl NormalForce for LinearNormalKernel {
     fn normal_force(&self, c: &ContactPoint) -> Real {
         let damping = 2.0 * self.damping_ratio * (self.stiffness * c.effective_mass).sqrt();
         self.stiffness * c.overlap - damping * c.normal_velocity()
+    }
+
+    fn wgsl(&self) -> Option<KernelWgsl> {
+        Some(gpu_params(self, 0.0, 0.0))
     }
 }
 
@@ -59,6 +82,14 @@ impl PairKernel for LinearKernel {
             normal,
             tangential: -self.tangential_stiffness * ds,
         }
+    }
+
+    fn wgsl(&self) -> Option<KernelWgsl> {
+        Some(gpu_params(
+            &self.normal,
+            self.tangential_stiffness,
+            self.sliding_friction,
+        ))
     }
 }
 

@@ -4,7 +4,11 @@ use scree_contact::lanes::{
     CmpEq, CmpGe, CmpLe, ContactLanes, ForceLanes, LANES, RealLanes, Touching, Vec3Lanes, splat,
     vec_lanes,
 };
+use scree_contact::gpu::{GPU_LAW_PARAMS, KernelWgsl};
 use scree_contact::{ContactForce, ContactPoint, HasNormal, NormalForce, PairKernel};
+
+/// The law in WGSL, for the GPU backend (the same operations as this file, in f32).
+pub const LAW_WGSL: &str = include_str!("law.wgsl");
 use scree_core::{Real, Vec3};
 
 /// Hertz normal force with Zhou's viscous damping (eq. 3): the whole law when μ = 0.
@@ -40,6 +44,29 @@ impl NormalForce for ZhouNormalKernel {
             f.max(RealLanes::ZERO)
         } else {
             f
+        }
+    }
+
+    fn wgsl(&self) -> Option<KernelWgsl> {
+        Some(self.gpu_params(0.0, 0.0))
+    }
+}
+
+impl ZhouNormalKernel {
+    /// The GPU parameters with friction `sliding_friction` and slip ratio `slip_ratio` (the
+    /// order `law.wgsl` reads them).
+    fn gpu_params(&self, sliding_friction: Real, slip_ratio: Real) -> KernelWgsl {
+        let mut params = [0.0; GPU_LAW_PARAMS];
+        params[..5].copy_from_slice(&[
+            self.modulus as f32,
+            self.normal_damping as f32,
+            if self.clamp { 1.0 } else { 0.0 },
+            sliding_friction as f32,
+            slip_ratio as f32,
+        ]);
+        KernelWgsl {
+            source: LAW_WGSL,
+            params,
         }
     }
 }
@@ -166,6 +193,13 @@ impl PairKernel for ZhouKernel {
             normal,
             tangential: self.tangential_force_lanes(c, normal, history, dt),
         }
+    }
+
+    fn wgsl(&self) -> Option<KernelWgsl> {
+        Some(
+            self.normal
+                .gpu_params(self.sliding_friction, self.slip_ratio),
+        )
     }
 }
 

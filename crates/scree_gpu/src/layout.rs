@@ -1,0 +1,146 @@
+//! The structs shared with the WGSL kernels (`#[repr(C)]`, `bytemuck::Pod`, sizes and offsets
+//! checked against naga's layout by the tests), and the fixed-point frame of positions.
+
+use bytemuck::{Pod, Zeroable};
+use glam::{DVec3, IVec3};
+use scree_contact::gpu::GpuMaterial;
+use scree_core::Real;
+use scree_walls::{Wall, WallShape};
+
+/// The step's uniforms (`Params` in `shaders/common.wgsl`).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct StepParams {
+    /// Grid origin, fixed-point units (w unused).
+    pub grid_origin: [i32; 4],
+    /// Cells along x, y, z and their product.
+    pub grid_dims: [u32; 4],
+    /// Gravity, m/s² (xyz), and the time step, s (w).
+    pub gravity_dt: [f32; 4],
+    /// Number of particles.
+    pub n: u32,
+    /// Edge of a cell, fixed-point units.
+    pub cell_size: i32,
+    /// Number of walls.
+    pub walls: u32,
+    /// Contact-history slots per particle.
+    pub slots: u32,
+    /// Metres per fixed-point unit.
+    pub unit: f32,
+    /// Fixed-point units per metre.
+    pub inv_unit: f32,
+    /// Padding to 16 bytes.
+    pub pad: [u32; 2],
+}
+
+/// One material (`Material` in WGSL): the law's parameters and the rolling coefficient.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct MaterialBlock {
+    /// The law's parameters ([`scree_contact::gpu::KernelWgsl::params`]).
+    pub law: [f32; 8],
+    /// Spin-capped rolling friction μr (x), dimensionless; yzw unused.
+    pub rolling: [f32; 4],
+}
+
+impl From<&GpuMaterial> for MaterialBlock {
+    fn from(m: &GpuMaterial) -> Self {
+        Self {
+            law: m.law,
+            rolling: [m.rolling_friction, 0.0, 0.0, 0.0],
+        }
+    }
+}
+
+/// One wall (`Wall` in WGSL).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct WallBlock {
+    /// A point of the plane or of the cylinder's axis, fixed-point units; w: 0 plane, 1 cylinder.
+    pub point: [i32; 4],
+    /// The centre of the wall's rotation, fixed-point units (w unused).
+    pub center: [i32; 4],
+    /// The plane's unit normal or the cylinder's unit axis; w: the cylinder's radius, m.
+    pub dir: [f32; 4],
+    /// Translation velocity, m/s (w unused).
+    pub velocity: [f32; 4],
+    /// Angular velocity, rad/s (w unused).
+    pub angular_velocity: [f32; 4],
+}
+
+impl WallBlock {
+    /// The wall as the GPU sees it in `frame`.
+    pub fn new(wall: &Wall, frame: &FixedFrame) -> Self {
+        let (point, kind, dir, radius) = match wall.shape {
+            WallShape::Plane { point, normal } => (point, 0, normal, 0.0),
+            WallShape::Cylinder {
+                point,
+                axis,
+                radius,
+            } => (point, 1, axis, radius),
+        };
+        let m = wall.motion;
+        Self {
+            point: frame.to_fixed(point).extend(kind).to_array(),
+            center: frame.to_fixed(m.center).extend(0).to_array(),
+            dir: dir.as_vec3().extend(radius as f32).to_array(),
+            velocity: m.velocity.as_vec3().extend(0.0).to_array(),
+            angular_velocity: m.angular_velocity.as_vec3().extend(0.0).to_array(),
+        }
+    }
+}
+
+/// Positions on the GPU: integers of `unit` metres from `origin`, so that the difference of two
+/// positions is exact and only the difference is rounded to f32.
+///
+/// `unit` is a power of two, so a position converts to f64 and back without rounding, and the
+/// frame spans twice the scene's extent from its centre (2³¹ units each way).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FixedFrame {
+    /// The position of fixed-point zero, m.
+    pub origin: DVec3,
+    /// Metres per unit.
+    pub unit: Real,
+}
+
+impl FixedFrame {
+    /// The frame of a scene within `half_extent` metres of `origin` along every axis.
+    pub fn new(origin: DVec3, half_extent: Real) -> Self {
+        let needed = 2.0 * half_extent.max(1e-9) / 2f64.powi(31);
+        Self {
+            origin,
+            unit: 2f64.powi(needed.log2().ceil() as i32),
+        }
+    }
+
+    /// The nearest fixed-point position to `x` (m).
+    pub fn to_fixed(&self, x: DVec3) -> IVec3 {
+        let q = ((x - self.origin) / self.unit).round();
+        IVec3::new(q.x as i32, q.y as i32, q.z as i32)
+    }
+
+    /// The position of fixed-point `q`, m (exact).
+    pub fn to_metres(&self, q: IVec3) -> DVec3 {
+        self.origin + q.as_dvec3() * self.unit
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixed_positions_round_trip_and_resolve_the_smallest_overlaps() {
+        // The paper's 150 mm drum: a frame of ±0.1 m.
+        let frame = FixedFrame::new(DVec3::ZERO, 0.1);
+        assert!(frame.unit <= 1.2e-10, "{}", frame.unit);
+        assert_eq!(frame.unit.log2().fract(), 0.0);
+        let x = DVec3::new(0.07123456789, -0.0312345678, 0.011);
+        let q = frame.to_fixed(x);
+        assert_eq!(frame.to_fixed(frame.to_metres(q)), q);
+        assert!((frame.to_metres(q) - x).abs().max_element() <= 0.5 * frame.unit);
+        // The frame reaches twice the extent.
+        let far = frame.to_fixed(DVec3::splat(0.199));
+        assert!(far.max_element() < i32::MAX);
+    }
+}
