@@ -158,3 +158,8 @@ pub fn bisect(mut lo: Real, mut hi: Real, mut f: impl FnMut(Real) -> Real) -> Re
     }
     0.5 * (lo + hi)
 }
+
+/// Simulates the impact scene of `config` (on the backend its flags choose).
+pub fn impact_of(config: &SceneConfig) -> ImpactReport {
+    scree_conformance::run_impact(config)
+}

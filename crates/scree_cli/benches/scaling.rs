@@ -97,7 +97,7 @@ fn write_csv(path: &Path, rows: &[Row]) -> std::io::Result<()> {
          resident_memory_bytes\n",
     );
     for Row { state, report: r } in rows {
-        let t = &r.seconds_per_set;
+        let t = r.seconds_per_set.unwrap_or_default();
         let _ = writeln!(
             s,
             "{state},{},{},{},{:.6e},{:.3},{:.4},{:.4},{:.4},{:.4},{:.4},{},{},{},{}",

@@ -12,7 +12,7 @@ use scree_engine::{RunError, Simulation, time_step};
 use serde::Serialize;
 
 /// Seconds spent per set during the timed steps.
-#[derive(Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Copy, Default, Serialize)]
 pub struct SetSeconds {
     /// Neighbour search, s.
     pub broadphase: f64,
@@ -39,19 +39,22 @@ pub struct BenchReport {
     pub particle_steps_per_s: f64,
     /// Worker threads of the CPU backend.
     pub threads: usize,
-    /// Backend that ran the steps.
-    pub backend: &'static str,
-    /// Candidate pairs of the neighbour list at the end.
+    /// Backend that ran the steps, and the GPU adapter where it was the GPU.
+    #[serde(flatten)]
+    pub backend: scree_engine::BackendReport,
+    /// Candidate pairs of the neighbour list at the end (CPU backend; 0 on the GPU, which keeps
+    /// no list).
     pub candidate_pairs: usize,
-    /// Of those, the pairs touching at the end (a non-zero force).
+    /// Of those, the pairs touching at the end (a non-zero force; CPU backend).
     pub touching_pairs: usize,
-    /// Neighbour-list rebuilds during the timed steps.
+    /// Neighbour-list rebuilds during the timed steps (CPU backend).
     pub rebuilds: u64,
     /// Resident memory of the process right after the timed steps, bytes (`None` where the
     /// platform does not tell).
     pub resident_memory_bytes: Option<u64>,
-    /// Wall-clock seconds per set.
-    pub seconds_per_set: SetSeconds,
+    /// Wall-clock seconds per set (CPU backend; `None` on the GPU, where the host only encodes
+    /// the sets' passes and the GPU runs them later).
+    pub seconds_per_set: Option<SetSeconds>,
     /// Warnings: a time step forced above the stability bound.
     pub warnings: Vec<String>,
 }
@@ -62,11 +65,13 @@ impl fmt::Display for BenchReport {
         writeln!(f, "steps                {}", self.steps)?;
         writeln!(f, "wall time            {:.3} s", self.wall_time_s)?;
         writeln!(f, "particle-steps/s     {:.4e}", self.particle_steps_per_s)?;
-        writeln!(
-            f,
-            "pairs                {} candidates, {} touching, {} rebuilds",
-            self.candidate_pairs, self.touching_pairs, self.rebuilds
-        )?;
+        if self.backend.adapter.is_none() {
+            writeln!(
+                f,
+                "pairs                {} candidates, {} touching, {} rebuilds",
+                self.candidate_pairs, self.touching_pairs, self.rebuilds
+            )?;
+        }
         if let Some(bytes) = self.resident_memory_bytes {
             writeln!(
                 f,
@@ -75,12 +80,16 @@ impl fmt::Display for BenchReport {
                 bytes as f64 / self.particles.max(1) as f64
             )?;
         }
-        writeln!(
-            f,
-            "threads              {} ({})",
-            self.threads, self.backend
-        )?;
-        let s = &self.seconds_per_set;
+        match &self.backend.adapter {
+            Some(a) => writeln!(f, "backend              gpu: {} ({})", a.name, a.backend)?,
+            None => writeln!(f, "threads              {} (cpu)", self.threads)?,
+        }
+        let Some(s) = &self.seconds_per_set else {
+            return self
+                .warnings
+                .iter()
+                .try_for_each(|w| writeln!(f, "warning: {w}"));
+        };
         for (name, t) in [
             ("broadphase", s.broadphase),
             ("contact", s.contact),
@@ -127,36 +136,49 @@ pub fn run(
         }
         None => scree_engine::scene_runner(config)?.bench_state(config)?,
     };
-    sim.step(); // first neighbour-list build and allocations, not timed
-    let rebuilds_before = sim.world.resource::<NeighborList>().rebuilds;
+    // The first step (neighbour-list build, allocations, the GPU's pipelines) is not timed.
+    sim.step();
+    sim.sync()?;
+    let rebuilds = |sim: &Simulation| {
+        sim.world
+            .get_resource::<NeighborList>()
+            .map_or(0, |l| l.rebuilds)
+    };
+    let rebuilds_before = rebuilds(&sim);
     sim.start_timing();
     let start = Instant::now();
     sim.run(steps);
+    // The GPU's steps are done when their results are back.
+    sim.sync()?;
     let wall = start.elapsed().as_secs_f64();
     let resident_memory_bytes = memory_stats::memory_stats().map(|m| m.physical_mem as u64);
     let t = sim.set_times().unwrap_or_default().seconds;
     let particles = sim.particles().len();
+    let backend = sim.backend().clone();
     Ok(BenchReport {
         particles,
         steps,
         wall_time_s: wall,
         particle_steps_per_s: particles as f64 * steps as f64 / wall,
         threads: rayon::current_num_threads(),
-        backend: "cpu",
-        candidate_pairs: sim.world.resource::<NeighborList>().len(),
+        candidate_pairs: sim
+            .world
+            .get_resource::<NeighborList>()
+            .map_or(0, |l| l.len()),
         touching_pairs: sim
             .world
             .get_resource::<PairLoads>()
             .map_or(0, |p| p.force.iter().filter(|f| **f != Vec4::ZERO).count()),
-        rebuilds: sim.world.resource::<NeighborList>().rebuilds - rebuilds_before,
+        rebuilds: rebuilds(&sim) - rebuilds_before,
         resident_memory_bytes,
-        seconds_per_set: SetSeconds {
+        seconds_per_set: backend.adapter.is_none().then(|| SetSeconds {
             broadphase: t[StepSystems::Broadphase as usize],
             contact: t[StepSystems::Contact as usize],
             wall: t[StepSystems::Wall as usize],
             integrate: t[StepSystems::Integrate as usize],
             sample: t[StepSystems::Sample as usize],
-        },
+        }),
+        backend,
         warnings: time_step.warning.into_iter().collect(),
     })
 }

@@ -68,8 +68,8 @@ pub fn choose(
         Backend::Gpu => {
             let law = gpu_unsupported(law, periodic, glued)
                 .map_err(|e| refused(format!("this scene cannot run on the GPU: {e}")))?;
-            let device = GpuDevice::open(device_needs(particles))
-                .map_err(|e| refused(e.to_string()))?;
+            let device =
+                GpuDevice::open(device_needs(particles)).map_err(|e| refused(e.to_string()))?;
             Ok(Some((device, law)))
         }
         Backend::Auto => {

@@ -33,11 +33,11 @@ use bevy_ecs::prelude::*;
 use scree_broadphase::BroadphaseConfig;
 use scree_config::{SceneConfig, SceneSetup};
 use scree_contact::{KernelOutputs, WallMaterials, registered_keys};
-use scree_gpu::{GpuScene, GpuState};
 use scree_core::{
     ConfigError, ConfigResult, Gravity, Loads, Particles, Real, ScheduleManifest, SetTimes,
     SimClock, StepSchedule, StepSystems, register_state, register_state_check,
 };
+use scree_gpu::{GpuScene, GpuState};
 use scree_integrate::IntegrateNeeds;
 use scree_walls::{Walls, advance_walls, move_glued_particles};
 

@@ -13,9 +13,18 @@ use scree_contact::gpu::GpuLaw;
 /// WGSL goes between the first and the rest.
 pub const ENGINE_SHADERS: [(&str, &str); 4] = [
     ("common.wgsl", include_str!("../../../shaders/common.wgsl")),
-    ("broadphase.wgsl", include_str!("../../../shaders/broadphase.wgsl")),
-    ("contact.wgsl", include_str!("../../../shaders/contact.wgsl")),
-    ("integrate.wgsl", include_str!("../../../shaders/integrate.wgsl")),
+    (
+        "broadphase.wgsl",
+        include_str!("../../../shaders/broadphase.wgsl"),
+    ),
+    (
+        "contact.wgsl",
+        include_str!("../../../shaders/contact.wgsl"),
+    ),
+    (
+        "integrate.wgsl",
+        include_str!("../../../shaders/integrate.wgsl"),
+    ),
 ];
 
 /// The optional parts of the step a scene needs.

@@ -16,6 +16,8 @@ pub mod state;
 pub mod systems;
 
 pub use compose::{ENGINE_SHADERS, KernelParts, compose};
-pub use device::{AdapterDescription, DeviceNeeds, GpuDevice, GpuError, REQUIRE_GPU_VAR, gpu_required};
+pub use device::{
+    AdapterDescription, DeviceNeeds, GpuDevice, GpuError, REQUIRE_GPU_VAR, gpu_required,
+};
 pub use state::{BATCH_STEPS, GpuScene, GpuState, HISTORY_SLOTS, device_needs};
 pub use systems::{GpuFault, install_systems, mirror};

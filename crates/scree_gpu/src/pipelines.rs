@@ -33,9 +33,10 @@ pub fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     };
     let entries: Vec<wgpu::BindGroupLayoutEntry> =
         std::iter::once(entry(0, wgpu::BufferBindingType::Uniform))
-            .chain((1..=STORAGE_BUFFERS).map(|b| {
-                entry(b, wgpu::BufferBindingType::Storage { read_only: false })
-            }))
+            .chain(
+                (1..=STORAGE_BUFFERS)
+                    .map(|b| entry(b, wgpu::BufferBindingType::Storage { read_only: false })),
+            )
             .collect();
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("step"),

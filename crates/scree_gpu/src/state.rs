@@ -189,8 +189,9 @@ impl GpuState {
         }
         let (lo, hi) = scene_box(p, scene.walls);
         let centre = 0.5 * (lo + hi);
-        let frame = FixedFrame::new(centre, 0.5 * (hi - lo).max_element());
         let max_radius = p.position.iter().map(|x| x.w).fold(0.0, Real::max);
+        // Room for the grid's margin of a cell and for spheres leaving the box a little.
+        let frame = FixedFrame::new(centre, 0.5 * (hi - lo).max_element() + 4.0 * max_radius);
         let grid = Grid::new(&frame, lo, hi, max_radius);
         let cells = grid.cells();
         let parts = KernelParts::of(scene.law, scene.walls.len());
@@ -216,8 +217,7 @@ impl GpuState {
         let velocities: Vec<[f32; 4]> = p.velocity.iter().map(|&v| vec4_f32(v)).collect();
         let spins: Vec<[f32; 4]> = p.angular_velocity.iter().map(|&v| vec4_f32(v)).collect();
         let radii: Vec<f32> = p.position.iter().map(|x| x.w as f32).collect();
-        let empty_history: Vec<[u32; 4]> =
-            vec![[0, 0, 0, u32::MAX]; n * HISTORY_SLOTS as usize];
+        let empty_history: Vec<[u32; 4]> = vec![[0, 0, 0, u32::MAX]; n * HISTORY_SLOTS as usize];
         let mut materials = vec![MaterialBlock::from(&scene.law.pair)];
         materials.extend(scene.law.walls.iter().map(MaterialBlock::from));
         let walls: Vec<WallBlock> = scene
@@ -238,10 +238,22 @@ impl GpuState {
             force: zeroed(gpu_device, "force", n4),
             torque: zeroed(gpu_device, "torque", n4),
             history: [
-                storage(gpu_device, "history 0", bytemuck::cast_slice(&empty_history)),
-                storage(gpu_device, "history 1", bytemuck::cast_slice(&empty_history)),
+                storage(
+                    gpu_device,
+                    "history 0",
+                    bytemuck::cast_slice(&empty_history),
+                ),
+                storage(
+                    gpu_device,
+                    "history 1",
+                    bytemuck::cast_slice(&empty_history),
+                ),
             ],
-            status: storage(gpu_device, "status", bytemuck::cast_slice(&[0u32, 0, 0, u32::MAX])),
+            status: storage(
+                gpu_device,
+                "status",
+                bytemuck::cast_slice(&[0u32, 0, 0, u32::MAX]),
+            ),
             walls: storage(
                 gpu_device,
                 "walls",
@@ -268,7 +280,8 @@ impl GpuState {
         let source = compose(scene.law.source, parts);
         let module = crate::pipelines::module(gpu_device, &source)?;
         let layout = crate::pipelines::bind_group_layout(gpu_device);
-        let pipeline = |entry: &str| crate::pipelines::pipeline(gpu_device, &layout, &module, entry);
+        let pipeline =
+            |entry: &str| crate::pipelines::pipeline(gpu_device, &layout, &module, entry);
         let kernels = Kernels {
             bin: pipeline("bin_particles")?,
             scan: pipeline("scan_cells")?,
@@ -380,7 +393,10 @@ impl GpuState {
 
     /// Encodes the wall forces, first uploading the walls if they moved or changed speed.
     pub fn encode_wall_forces(&mut self, walls: &[Wall]) {
-        let blocks: Vec<WallBlock> = walls.iter().map(|w| WallBlock::new(w, &self.frame)).collect();
+        let blocks: Vec<WallBlock> = walls
+            .iter()
+            .map(|w| WallBlock::new(w, &self.frame))
+            .collect();
         if blocks != self.walls {
             // A write lands before the next submission: submit the steps encoded so far first.
             self.submit();
@@ -403,11 +419,9 @@ impl GpuState {
         if self.params.gravity_dt[3] != dt as f32 {
             self.submit();
             self.params.gravity_dt[3] = dt as f32;
-            self.gpu.queue.write_buffer(
-                &self.buffers.params,
-                0,
-                bytemuck::bytes_of(&self.params),
-            );
+            self.gpu
+                .queue
+                .write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&self.params));
         }
         self.dispatch("integrate", |k| &k.integrate, self.params.n);
         self.parity ^= 1;

@@ -7,7 +7,11 @@ use scree_contact::{ContactForce, ContactPoint, HasNormal, NormalForce, PairKern
 pub const LAW_WGSL: &str = include_str!("law.wgsl");
 
 /// The GPU parameters in the order `law.wgsl` reads them.
-fn gpu_params(normal: &LinearNormalKernel, tangential_stiffness: Real, friction: Real) -> KernelWgsl {
+fn gpu_params(
+    normal: &LinearNormalKernel,
+    tangential_stiffness: Real,
+    friction: Real,
+) -> KernelWgsl {
     let mut params = [0.0; GPU_LAW_PARAMS];
     params[..4].copy_from_slice(&[
         normal.stiffness as f32,

@@ -1,10 +1,10 @@
 //! Pure force functions of the law; no ECS, no allocation. The CPU systems call them per contact.
 
+use scree_contact::gpu::{GPU_LAW_PARAMS, KernelWgsl};
 use scree_contact::lanes::{
     CmpEq, CmpGe, CmpLe, ContactLanes, ForceLanes, LANES, RealLanes, Touching, Vec3Lanes, splat,
     vec_lanes,
 };
-use scree_contact::gpu::{GPU_LAW_PARAMS, KernelWgsl};
 use scree_contact::{ContactForce, ContactPoint, HasNormal, NormalForce, PairKernel};
 
 /// The law in WGSL, for the GPU backend (the same operations as this file, in f32).

@@ -1,0 +1,176 @@
+//! The GPU backend against the CPU backend (f64, verified against theory elsewhere), on the
+//! adapter wgpu finds: Mesa's lavapipe in CI (`SCREE_REQUIRE_GPU=1` makes a missing adapter a
+//! failure there), a real GPU where there is one; skipped with a notice where there is none.
+//!
+//! The GPU computes in f32 with fixed-point positions, so it agrees with the CPU to f32's
+//! precision, not bit for bit: an impact's peak overlap and force to 1e-4, its restitution's
+//! 1 − e to 1e-3, its contact time to one step. Two GPU runs agree bit for bit.
+
+use scree_config::{Backend, SceneConfig};
+use scree_core::{Particles, Real};
+use scree_engine::Simulation;
+use scree_tests::{config_file, impact_of, rel, scene};
+
+/// True when a GPU adapter is there; without one, panics if the environment requires it,
+/// else prints a notice (the caller then skips).
+fn adapter_present(test: &str) -> bool {
+    match scree_gpu::device::find_adapter() {
+        Ok(_) => true,
+        Err(e) if scree_gpu::gpu_required() => {
+            panic!(
+                "{test}: {} is set but there is no adapter: {e}",
+                scree_gpu::REQUIRE_GPU_VAR
+            )
+        }
+        Err(e) => {
+            eprintln!("{test}: skipped, no GPU adapter ({e})");
+            false
+        }
+    }
+}
+
+fn on(mut config: SceneConfig, backend: Backend) -> SceneConfig {
+    config.flags.backend = backend;
+    config
+}
+
+#[test]
+fn impacts_on_the_gpu_agree_with_the_cpu_to_f32_precision() {
+    if !adapter_present("impacts") {
+        return;
+    }
+    for file in [
+        "impact/base_pair.toml",
+        "impact/base_wall.toml",
+        "impact/linear_wall.toml",
+        "impact/chung_ooi_test1_glass.toml",
+        "impact/chung_ooi_test2_rigid_wall.toml",
+        "impact/chung_ooi_test4_oblique.toml",
+        "impact/chung_ooi_test7_spin.toml",
+    ] {
+        let config = || scene(&config_file(file), &[]);
+        let dt = scree_engine::resolve_dt(&config()).expect("time step");
+        let cpu = impact_of(&on(config(), Backend::Cpu));
+        let gpu = impact_of(&on(config(), Backend::Gpu));
+        let close = |what: &str, a: Real, b: Real, tol: Real| {
+            assert!(
+                rel(a, b) <= tol,
+                "{file}: {what}: GPU {b}, CPU {a} (tolerance {tol})"
+            );
+        };
+        close("max overlap", cpu.max_overlap_m, gpu.max_overlap_m, 1e-4);
+        close(
+            "max force",
+            cpu.max_normal_force_n,
+            gpu.max_normal_force_n,
+            1e-4,
+        );
+        assert!(
+            (cpu.contact_duration_s - gpu.contact_duration_s).abs() <= 1.01 * dt,
+            "{file}: contact time: GPU {}, CPU {} (one step {dt})",
+            gpu.contact_duration_s,
+            cpu.contact_duration_s
+        );
+        // 1 − e to 1e-3 of itself, or to 1e-5 where the law is elastic (e = 1). Chung & Ooi's
+        // test 2 is f32's limit: a 0.1 m sphere on a stiff wall overlaps by 1e-6 of its radius,
+        // and the wall's gap, rounded to f32 at 0.1 m (7.5e-9 m), carries 4e-5 of e.
+        let loss = 1.0 - cpu.restitution_normal;
+        let floor = if file.contains("test2") { 1e-4 } else { 1e-5 };
+        assert!(
+            (cpu.restitution_normal - gpu.restitution_normal).abs() <= (1e-3 * loss).max(floor),
+            "{file}: restitution: GPU {}, CPU {}",
+            gpu.restitution_normal,
+            cpu.restitution_normal
+        );
+        if let (Some(a), Some(b)) = (cpu.restitution_tangential, gpu.restitution_tangential) {
+            close("tangential restitution", a, b, 1e-4);
+        }
+        let spin_scale = cpu.rebound_angular_velocity_rad_s.abs().max(1e-9);
+        assert!(
+            (cpu.rebound_angular_velocity_rad_s - gpu.rebound_angular_velocity_rad_s).abs()
+                <= 1e-4 * spin_scale,
+            "{file}: rebound spin: GPU {}, CPU {}",
+            gpu.rebound_angular_velocity_rad_s,
+            cpu.rebound_angular_velocity_rad_s
+        );
+    }
+}
+
+#[test]
+fn a_law_without_wgsl_is_refused_on_the_gpu_by_name() {
+    let config = on(
+        scene(&config_file("impact/hertz_mindlin_pair.toml"), &[]),
+        Backend::Gpu,
+    );
+    let Err(e) = Simulation::new(&config) else {
+        panic!("the Hertz-Mindlin law has no WGSL, yet it was accepted on the GPU");
+    };
+    let message = e.to_string();
+    assert!(
+        message.contains("--backend") && message.contains("HertzMindlinKernel"),
+        "{message}"
+    );
+}
+
+/// A box of 800 spheres settling for `steps` steps, on `backend`.
+fn settled_box(backend: Backend, steps: u64) -> Particles {
+    let text = r#"
+seed = 3
+[scene]
+type = "box"
+size = [0.024, 0.060, 0.024]
+particles = 800
+[particles]
+diameter = 0.003
+density = 2500.0
+[contact]
+model = "zhou_hertz_mindlin"
+young_modulus = 1.0e7
+poisson_ratio = 0.5
+sliding_friction = 0.5
+rolling_friction = 0.002
+normal_damping = 1.0e-6
+[time]
+dt = 1.0e-5
+"#;
+    let mut sim = Simulation::new(&on(scene(text, &[]), backend)).expect("the box builds");
+    sim.run(steps);
+    sim.sync().expect("a healthy run");
+    sim.particles().clone()
+}
+
+/// Height of the centre of mass above the floor and the kinetic energy per particle (J).
+fn bed(p: &Particles) -> (Real, Real) {
+    let n = p.len() as Real;
+    let height = p.position.iter().map(|x| x.y).sum::<Real>() / n;
+    let energy = (0..p.len())
+        .map(|s| 0.5 * p.mass(s) * p.velocity[s].truncate().length_squared())
+        .sum::<Real>()
+        / n;
+    (height, energy)
+}
+
+#[test]
+fn a_settling_box_is_bitwise_reproducible_on_the_gpu_and_settles_as_on_the_cpu() {
+    if !adapter_present("settling box") {
+        return;
+    }
+    // 0.04 s: the spheres have fallen onto the floor and onto each other.
+    let steps = 4000;
+    let first = settled_box(Backend::Gpu, steps);
+    let second = settled_box(Backend::Gpu, steps);
+    assert_eq!(first, second, "two GPU runs of one config differ");
+    let cpu = settled_box(Backend::Cpu, steps);
+    let ((h_gpu, e_gpu), (h_cpu, e_cpu)) = (bed(&first), bed(&cpu));
+    // The bed's height is set by its packing: the same to a fraction of a diameter.
+    assert!(
+        (h_gpu - h_cpu).abs() < 0.05 * 0.003,
+        "centre of mass: GPU {h_gpu} m, CPU {h_cpu} m"
+    );
+    // The bed is still settling: its kinetic energy, an aggregate of a chaotic flow, agrees to
+    // the spread that f32 round-off grows into (8 % seen).
+    assert!(
+        rel(e_gpu, e_cpu) < 0.15,
+        "kinetic energy per sphere: GPU {e_gpu} J, CPU {e_cpu} J"
+    );
+}
