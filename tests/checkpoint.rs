@@ -50,7 +50,7 @@ fn turning_drum(config: &SceneConfig) -> Simulation {
 }
 
 /// Through the file format and back into a new simulation.
-fn resumed(sim: &Simulation, config: &SceneConfig) -> Simulation {
+fn resumed(sim: &mut Simulation, config: &SceneConfig) -> Simulation {
     let path = std::path::Path::new("checkpoint");
     let bytes = sim.checkpoint(config, "test".into()).unwrap().to_bytes();
     let checkpoint = Checkpoint::from_bytes(&bytes, path).unwrap();
@@ -119,7 +119,7 @@ fn split_and_straight(
         series as u64 >= first / 50,
         "the sampler did not run: {series} records"
     );
-    let mut after = resumed(&before, config);
+    let mut after = resumed(&mut before, config);
     assert_eq!(
         capture_state(&after.world).unwrap(),
         capture_state(&before.world).unwrap()
@@ -200,7 +200,7 @@ fn a_resumed_drum_with_a_rough_shell_is_bitwise_the_uninterrupted_one() {
     before.run(3000);
     let p = before.particles();
     assert_eq!(p.len() - p.free_count(), 236, "glued spheres");
-    let mut after = resumed(&before, &config);
+    let mut after = resumed(&mut before, &config);
     after.run(3000);
     let (a, b) = (
         capture_state(&after.world).unwrap(),

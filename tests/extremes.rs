@@ -112,7 +112,7 @@ impl Family {
         STATES[self as usize].get_or_init(|| {
             let config = self.config(self.coarse_dt(), &[]);
             let drum: DrumScene = config.scene_as("drum").unwrap();
-            let sim = rotating_state(&drum, &config).unwrap();
+            let mut sim = rotating_state(&drum, &config).unwrap();
             sim.checkpoint(&config, "settled and turning".into())
                 .unwrap()
         })

@@ -8,7 +8,10 @@
 
 use scree_config::{Backend, SceneConfig};
 use scree_core::{Particles, Real};
-use scree_engine::Simulation;
+use scree_engine::{RunOptions, RunOutcome, SceneRunner, Simulation};
+use scree_scene_drum::DrumScene;
+use scree_scene_drum::run::{DrumSummary, rotating_state};
+use scree_sweep::Field;
 use scree_tests::{config_file, impact_of, rel, scene};
 
 /// True when a GPU adapter is there; without one, panics if the environment requires it,
@@ -172,5 +175,137 @@ fn a_settling_box_is_bitwise_reproducible_on_the_gpu_and_settles_as_on_the_cpu()
     assert!(
         rel(e_gpu, e_cpu) < 0.15,
         "kinetic energy per sphere: GPU {e_gpu} J, CPU {e_cpu} J"
+    );
+}
+
+/// The small drum of `configs/drum/small.toml`, shortened to half a revolution of approach and
+/// one of sampling, run from `checkpoint` on `backend` into `dir`: its summary and field.
+fn drum_from(
+    checkpoint: &scree_checkpoint::Checkpoint,
+    backend: Backend,
+    dir: &str,
+) -> (DrumSummary, Field) {
+    let config = on(small_drum_config(), backend);
+    let out_dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(dir);
+    let _ = std::fs::remove_dir_all(&out_dir);
+    let options = RunOptions {
+        out_dir: out_dir.clone(),
+        ..Default::default()
+    };
+    let drum = config.scene_as::<DrumScene>("drum").expect("a drum");
+    match drum
+        .run(&config, Some(checkpoint), &options)
+        .expect("the drum runs")
+    {
+        RunOutcome::Finished { summary, .. } => (
+            serde_json::from_value(summary).expect("a drum summary"),
+            Field::read(&out_dir.join("field.csv")).expect("the field"),
+        ),
+        RunOutcome::Stopped { phase } => panic!("stopped after {phase}"),
+    }
+}
+
+fn small_drum_config() -> SceneConfig {
+    scene(
+        &config_file("drum/small.toml"),
+        &["run.revolutions=0.5", "run.sample_revolutions=1.0"],
+    )
+}
+
+#[test]
+fn a_small_drum_resumed_on_the_gpu_flows_as_on_the_cpu_and_back() {
+    if !adapter_present("small drum") {
+        return;
+    }
+    // Settled and spun up on the CPU, then the same state on each backend.
+    let config = small_drum_config();
+    let drum = config.scene_as::<DrumScene>("drum").expect("a drum");
+    let mut sim = rotating_state(&drum, &config).expect("the drum turns");
+    let checkpoint = sim
+        .checkpoint(&config, "spun up".into())
+        .expect("a checkpoint");
+    // The chaotic flow's own spread: the CPU from the same state with its velocities rounded
+    // to f32, the GPU's first perturbation.
+    for v in sim.particles_mut().velocity.iter_mut() {
+        *v = v.as_vec4().as_dvec4();
+    }
+    let rounded = sim
+        .checkpoint(&config, "spun up, f32 velocities".into())
+        .expect("a checkpoint");
+    let (cpu, cpu_field) = drum_from(&checkpoint, Backend::Cpu, "drum-cpu");
+    let (_, rounded_field) = drum_from(&rounded, Backend::Cpu, "drum-cpu-rounded");
+    let spread = rounded_field
+        .relative_l2(&cpu_field)
+        .expect("the fields share cells");
+    let (gpu, gpu_field) = drum_from(&checkpoint, Backend::Gpu, "drum-gpu");
+    assert!(
+        (gpu.dynamic_angle_of_repose_deg - cpu.dynamic_angle_of_repose_deg).abs() < 1.0,
+        "angle of repose: GPU {}°, CPU {}°",
+        gpu.dynamic_angle_of_repose_deg,
+        cpu.dynamic_angle_of_repose_deg
+    );
+    assert!(
+        (gpu.flowing_layer_thickness_over_d - cpu.flowing_layer_thickness_over_d).abs() < 1.0,
+        "flowing layer: GPU {} d, CPU {} d",
+        gpu.flowing_layer_thickness_over_d,
+        cpu.flowing_layer_thickness_over_d
+    );
+    let l2 = gpu_field
+        .relative_l2(&cpu_field)
+        .expect("the fields share cells");
+    // Within 5 %, or within twice what rounding the velocities alone does to the CPU's field
+    // (one revolution of sampling of 546 spheres is noisy).
+    assert!(
+        l2 < (2.0 * spread).max(0.05),
+        "velocity field: relative L2 difference {l2}, the CPU's own spread {spread}"
+    );
+    eprintln!(
+        "velocity field: GPU against CPU {l2:.4}, CPU against CPU with f32 velocities {spread:.4}"
+    );
+
+    // A GPU run's checkpoint resumes on the CPU: one step on each gives the same particles to
+    // f32's precision.
+    let mut on_gpu =
+        Simulation::from_checkpoint(&on(small_drum_config(), Backend::Gpu), &checkpoint)
+            .expect("the checkpoint resumes on the GPU");
+    on_gpu.run(200);
+    let handed_over = on_gpu
+        .checkpoint(&small_drum_config(), "from the GPU".into())
+        .expect("a GPU run writes a checkpoint");
+    let mut back = Simulation::from_checkpoint(&small_drum_config(), &handed_over)
+        .expect("the GPU's checkpoint resumes on the CPU");
+    let mut again =
+        Simulation::from_checkpoint(&on(small_drum_config(), Backend::Gpu), &handed_over)
+            .expect("and on the GPU");
+    back.run(1);
+    again.run(1);
+    again.sync().expect("a healthy run");
+    let (a, b) = (back.particles(), again.particles());
+    let by_id = |p: &Particles| {
+        let mut v: Vec<_> = (0..p.len()).map(|s| (p.id[s], p.position[s])).collect();
+        v.sort_by_key(|e| e.0);
+        v
+    };
+    let worst = by_id(a)
+        .iter()
+        .zip(by_id(b))
+        .map(|(x, y)| (x.1.truncate() - y.1.truncate()).length())
+        .fold(0.0, Real::max);
+    // One step moves a sphere by at most ωR·dt ≈ 3e-6 m; f32 velocities and the fixed-point
+    // frame (1e-10 m) keep the two within a few 1e-10 m.
+    assert!(
+        worst < 1e-8,
+        "positions differ by up to {worst} m after one step"
+    );
+    // The histories went across: the CPU's first step finds the tangential displacements.
+    let history = back
+        .world
+        .resource::<scree_contact::PairHistory<scree_law_zhou_hertz_mindlin::ZhouKernel>>();
+    assert!(
+        history
+            .history
+            .iter()
+            .any(|h| h.0 != scree_core::Vec3::ZERO),
+        "no tangential history came back from the GPU"
     );
 }

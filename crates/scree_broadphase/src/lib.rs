@@ -43,6 +43,14 @@ pub fn update_neighbor_list(
 /// Inserts `config` and an empty [`NeighborList`] into `world` and adds
 /// [`update_neighbor_list`] to [`StepSystems::Broadphase`]. The first run builds the list.
 pub fn install(builder: &mut StepSchedule, world: &mut World, config: BroadphaseConfig) {
+    insert_state(world, config);
+    builder.add(StepSystems::Broadphase, update_neighbor_list);
+}
+
+/// Inserts `config` and an empty [`NeighborList`] into `world` and registers the list as a
+/// checkpoint part, without the system: for a backend that searches neighbours its own way but
+/// writes checkpoints the CPU resumes (the GPU builds the list when it writes one).
+pub fn insert_state(world: &mut World, config: BroadphaseConfig) {
     world.insert_resource(config);
     world.insert_resource(NeighborList::default());
     scree_core::register_state::<NeighborList>(world, "broadphase.neighbor_list");
@@ -50,5 +58,4 @@ pub fn install(builder: &mut StepSchedule, world: &mut World, config: Broadphase
         let n = w.get_resource::<Particles>().map_or(0, Particles::len);
         w.resource::<NeighborList>().check_consistent(n)
     });
-    builder.add(StepSystems::Broadphase, update_neighbor_list);
 }

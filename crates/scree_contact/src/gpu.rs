@@ -22,7 +22,8 @@
 //! `law_tangential_force` is composed in only when some contact has μ > 0, between the lines
 //! `//#if TANGENTIAL` and `//#endif` of the law's file.
 
-use scree_core::Real;
+use bevy_ecs::prelude::{Resource, World};
+use scree_core::{Real, Vec3};
 
 /// Number of f32 law parameters a material carries on the GPU.
 pub const GPU_LAW_PARAMS: usize = 8;
@@ -71,4 +72,28 @@ pub struct GpuLaw {
     pub pair: GpuMaterial,
     /// One entry per wall (in the scene's order of walls), its material's parameters.
     pub walls: Vec<GpuMaterial>,
+}
+
+/// The contact histories of a world as vectors (m), in the CPU's layout: what a GPU run's
+/// checkpoint carries, so that it resumes on either backend.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct HistoryVectors {
+    /// One per candidate pair of the neighbour list, in its order (δs from the smaller id's
+    /// side).
+    pub pairs: Vec<Vec3>,
+    /// One per particle slot and wall: entry `slot · walls + wall`.
+    pub walls: Vec<Vec3>,
+}
+
+/// Moves the installed law's histories between its checkpoint parts (`contact.pair_history`,
+/// `contact.wall_history`, typed by its kernel) and [`HistoryVectors`]; inserted by
+/// [`crate::InstalledLaw::install_state`].
+#[derive(Resource, Debug, Clone, Copy)]
+pub struct HistoryCodec {
+    /// The law keeps a history (some contact has friction).
+    pub keeps_history: bool,
+    /// The histories of a world as vectors.
+    pub export: fn(&World) -> HistoryVectors,
+    /// Replaces the histories of a world by these.
+    pub import: fn(&mut World, HistoryVectors),
 }

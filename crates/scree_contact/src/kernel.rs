@@ -134,6 +134,19 @@ pub trait PairKernel: Copy + Send + Sync + 'static {
     fn wgsl(&self) -> Option<KernelWgsl> {
         None
     }
+
+    /// A contact's history as the GPU keeps it, a vector (m): what checkpoints of GPU runs
+    /// carry across backends. Laws with [`PairKernel::wgsl`] whose history is a vector
+    /// override it (the default, for laws without history, is zero).
+    fn history_vector(_history: &Self::History) -> Vec3 {
+        Vec3::ZERO
+    }
+
+    /// The history of a contact whose GPU vector is `v` (m), the inverse of
+    /// [`PairKernel::history_vector`] (the default: no history).
+    fn history_from_vector(_v: Vec3) -> Self::History {
+        Self::History::default()
+    }
 }
 
 /// The normal part of a law, on its own: what a law installs when μ = 0.

@@ -7,7 +7,7 @@ use scree_core::{
 };
 use scree_walls::Walls;
 
-use crate::gpu::{GpuLaw, GpuMaterial, GpuRolling, KernelWgsl};
+use crate::gpu::{GpuLaw, GpuMaterial, GpuRolling, HistoryCodec, HistoryVectors, KernelWgsl};
 use crate::kernel::{ContactForce, ContactPoint, NormalForce, NormalOnly, PairKernel};
 use crate::lanes::{ContactLanes, LANES, Touching, lane_vecs};
 use crate::rolling::{NoRolling, RollingResistance};
@@ -119,6 +119,12 @@ pub trait InstalledLaw: Send + Sync {
     /// The law as the GPU backend composes it, or why it cannot run there (a kernel without
     /// WGSL, a rolling model the GPU does not have).
     fn gpu(&self) -> Result<GpuLaw, String>;
+
+    /// Inserts and registers the law's checkpoint parts as [`InstalledLaw::install`] does,
+    /// without its systems, and a [`HistoryCodec`] that moves them to and from vectors: what a
+    /// backend that keeps the histories elsewhere (the GPU) needs to write checkpoints the CPU
+    /// resumes, and to resume the CPU's.
+    fn install_state(&self, world: &mut World);
 }
 
 /// Evaluates a law's kernel on one contact at a time, keeping that contact's history.
@@ -246,6 +252,25 @@ where
     }
 }
 
+/// Inserts the pair loads and histories of kernel `K` (the wall history with `walls`) and
+/// registers the ones that evolve as checkpoint parts: one place for both backends, so their
+/// checkpoints have the same parts.
+fn register_parts<K: PairKernel>(world: &mut World, walls: bool) {
+    let keeps_history = std::mem::size_of::<K::History>() > 0;
+    world.insert_resource(PairLoads::default());
+    world.insert_resource(PairHistory::<K>::default());
+    register_state::<PairLoads>(world, "contact.pair_loads");
+    if keeps_history {
+        register_state::<PairHistory<K>>(world, "contact.pair_history");
+    }
+    if walls {
+        world.insert_resource(WallHistory::<K>::default());
+        if keeps_history {
+            register_state::<WallHistory<K>>(world, "contact.wall_history");
+        }
+    }
+}
+
 /// A full kernel whose normal force can run on its own (as [`NormalOnly`]).
 pub trait HasNormal {
     /// The normal-force part.
@@ -262,21 +287,16 @@ impl<K: PairKernel, R: RollingResistance> InstalledLaw for LawBundle<K, R> {
             pair_rolling,
             walls,
         } = *self;
+        register_parts::<K>(world, walls.walls() > 0);
         world.insert_resource(Kernels::<K, R> { pair, pair_rolling });
-        world.insert_resource(PairLoads::default());
-        world.insert_resource(PairHistory::<K>::default());
-        register_state::<PairLoads>(world, "contact.pair_loads");
         if keeps_history {
-            register_state::<PairHistory<K>>(world, "contact.pair_history");
             builder.add(StepSystems::Broadphase, carry_pair_history::<K>);
         }
         builder.add(StepSystems::Contact, compute_pair_forces::<K, R>);
         builder.add(StepSystems::Contact, gather_pair_loads::<K, R>);
         if walls.walls() > 0 {
             world.insert_resource(WallKernels::<K, R>(walls));
-            world.insert_resource(WallHistory::<K>::default());
             if keeps_history {
-                register_state::<WallHistory<K>>(world, "contact.wall_history");
                 builder.add(StepSystems::Broadphase, permute_wall_history::<K>);
             }
             register_state_check(world, "walls", |w| {
@@ -308,6 +328,40 @@ impl<K: PairKernel, R: RollingResistance> InstalledLaw for LawBundle<K, R> {
     fn wall_probe(&self, wall: usize) -> Option<Box<dyn ContactProbe>> {
         let &(kernel, _) = self.walls.of(wall)?;
         Some(Box::new(Probe::new(kernel)))
+    }
+
+    fn install_state(&self, world: &mut World) {
+        register_parts::<K>(world, self.walls.walls() > 0);
+        world.insert_resource(HistoryCodec {
+            keeps_history: std::mem::size_of::<K::History>() > 0,
+            export: |world| HistoryVectors {
+                pairs: world
+                    .resource::<PairHistory<K>>()
+                    .history
+                    .iter()
+                    .map(K::history_vector)
+                    .collect(),
+                walls: world
+                    .get_resource::<WallHistory<K>>()
+                    .map_or_else(Vec::new, |w| {
+                        w.history.iter().map(K::history_vector).collect()
+                    }),
+            },
+            import: |world, vectors| {
+                world.resource_mut::<PairHistory<K>>().history = vectors
+                    .pairs
+                    .into_iter()
+                    .map(K::history_from_vector)
+                    .collect();
+                if let Some(mut walls) = world.get_resource_mut::<WallHistory<K>>() {
+                    walls.history = vectors
+                        .walls
+                        .into_iter()
+                        .map(K::history_from_vector)
+                        .collect();
+                }
+            },
+        });
     }
 
     fn gpu(&self) -> Result<GpuLaw, String> {

@@ -23,19 +23,22 @@ pub const CHECKPOINT_FILE: &str = "checkpoint";
 
 impl Simulation {
     /// The checkpoint of the current state (made from `config`), with `progress` describing the
-    /// run's progress in words. Reads the state only: writing a checkpoint never changes a run.
+    /// run's progress in words. Writing a checkpoint never changes a run: it only reads the
+    /// state (on the GPU backend, after copying it into the CPU's form).
     pub fn checkpoint(
-        &self,
+        &mut self,
         config: &SceneConfig,
         progress: String,
     ) -> Result<Checkpoint, RunError> {
-        if self.backend().backend == "gpu" {
-            return Err(RunError::Output(
-                "checkpoints of GPU runs are not written yet (the GPU's contact history has no \
-                 backend-neutral form): run this scene with `--backend cpu` where it needs one"
-                    .into(),
-            ));
-        }
+        // On the GPU backend the parts are first filled from the GPU, in the CPU's form.
+        scree_gpu::prepare_checkpoint(&mut self.world).map_err(|diagnosis| {
+            let clock = self.clock();
+            RunError::Diverged {
+                step: clock.step,
+                time: clock.time,
+                diagnosis,
+            }
+        })?;
         let clock = self.clock();
         let config = toml::to_string(config)
             .map_err(|e| RunError::Output(format!("the config does not serialise: {e}")))?;
@@ -56,14 +59,10 @@ impl Simulation {
         checkpoint: &Checkpoint,
     ) -> Result<Self, RunError> {
         let mut sim = Simulation::new(config)?;
-        if sim.backend().backend == "gpu" {
-            return Err(RunError::Output(
-                "resuming on the GPU is not available yet: resume with `--backend cpu`".into(),
-            ));
-        }
         restore_state(&mut sim.world, &checkpoint.parts).map_err(|e| {
             RunError::Output(format!("the checkpoint does not fit its own config: {e}"))
         })?;
+        scree_gpu::restore_checkpoint(&mut sim.world).map_err(RunError::Output)?;
         Ok(sim)
     }
 }

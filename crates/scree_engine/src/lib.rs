@@ -157,6 +157,9 @@ impl Simulation {
                 })?;
                 let parts = state.parts();
                 scree_gpu::install_systems(&mut schedule, &mut world, state);
+                // The CPU's checkpoint parts, filled from the GPU when a checkpoint is written.
+                scree_broadphase::insert_state(&mut world, broadphase);
+                law.install_state(&mut world);
                 world.insert_resource(KernelOutputs {
                     torques: parts.rotation(),
                     spin_capped_rolling: parts.rolling,

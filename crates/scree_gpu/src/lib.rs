@@ -20,4 +20,4 @@ pub use device::{
     AdapterDescription, DeviceNeeds, GpuDevice, GpuError, REQUIRE_GPU_VAR, gpu_required,
 };
 pub use state::{BATCH_STEPS, GpuScene, GpuState, HISTORY_SLOTS, device_needs};
-pub use systems::{GpuFault, install_systems, mirror};
+pub use systems::{GpuFault, install_systems, mirror, prepare_checkpoint, restore_checkpoint};

@@ -35,9 +35,11 @@ struct Buffers {
     pos: wgpu::Buffer,
     vel: wgpu::Buffer,
     omega: wgpu::Buffer,
+    radius: wgpu::Buffer,
     force: wgpu::Buffer,
     torque: wgpu::Buffer,
     history: [wgpu::Buffer; 2],
+    wall_history: wgpu::Buffer,
     status: wgpu::Buffer,
     walls: wgpu::Buffer,
 }
@@ -64,9 +66,17 @@ pub struct GpuState {
     bind_groups: [wgpu::BindGroup; 2],
     parity: usize,
     encoder: Option<wgpu::CommandEncoder>,
+    /// The open compute pass of `encoder`.
+    pass: Option<wgpu::ComputePass<'static>>,
     pending: u32,
     walls: Vec<WallBlock>,
     parts: KernelParts,
+    /// The readback buffer, kept between readbacks.
+    staging: Option<wgpu::Buffer>,
+    /// The last batch submitted.
+    in_flight: Option<wgpu::SubmissionIndex>,
+    /// Why the device stopped, if it did.
+    lost: Option<String>,
 }
 
 /// The cell grid of a scene: origin and cells (fixed-point units).
@@ -235,6 +245,7 @@ impl GpuState {
             pos: storage(gpu_device, "pos", bytemuck::cast_slice(&positions)),
             vel: storage(gpu_device, "vel", bytemuck::cast_slice(&velocities)),
             omega: storage(gpu_device, "omega", bytemuck::cast_slice(&spins)),
+            radius: storage(gpu_device, "radius", bytemuck::cast_slice(&radii)),
             force: zeroed(gpu_device, "force", n4),
             torque: zeroed(gpu_device, "torque", n4),
             history: [
@@ -249,6 +260,11 @@ impl GpuState {
                     bytemuck::cast_slice(&empty_history),
                 ),
             ],
+            wall_history: zeroed(
+                gpu_device,
+                "wall_history",
+                n as u64 * scene.walls.len() as u64 * 16,
+            ),
             status: storage(
                 gpu_device,
                 "status",
@@ -264,17 +280,11 @@ impl GpuState {
                 },
             ),
         };
-        let radius = storage(gpu_device, "radius", bytemuck::cast_slice(&radii));
         let cell_of = zeroed(gpu_device, "cell_of", n as u64 * 4);
         let cell_count = zeroed(gpu_device, "cell_count", u64::from(cells) * 4);
         let cell_start = zeroed(gpu_device, "cell_start", u64::from(cells) * 4);
         let cell_end = zeroed(gpu_device, "cell_end", u64::from(cells) * 4);
         let sorted = zeroed(gpu_device, "sorted", n as u64 * 4);
-        let wall_history = zeroed(
-            gpu_device,
-            "wall_history",
-            n as u64 * scene.walls.len() as u64 * 16,
-        );
         let material_buffer = storage(gpu_device, "materials", bytemuck::cast_slice(&materials));
 
         let source = compose(scene.law.source, parts);
@@ -301,7 +311,7 @@ impl GpuState {
                 &buffers.pos,
                 &buffers.vel,
                 &buffers.omega,
-                &radius,
+                &buffers.radius,
                 &buffers.force,
                 &buffers.torque,
                 &cell_of,
@@ -311,7 +321,7 @@ impl GpuState {
                 &sorted,
                 old,
                 new,
-                &wall_history,
+                &buffers.wall_history,
                 &buffers.status,
                 &material_buffer,
                 &buffers.walls,
@@ -343,10 +353,64 @@ impl GpuState {
             bind_groups,
             parity: 0,
             encoder: None,
+            pass: None,
             pending: 0,
             walls,
             parts,
+            staging: None,
+            in_flight: None,
+            lost: None,
         })
+    }
+
+    /// Replaces the GPU's particles and histories (a restored checkpoint): `particles` in the
+    /// CPU's slot order, `history` [`HISTORY_SLOTS`] rows per slot (δs as f32 bits, partner id;
+    /// `u32::MAX` ends a row), `wall_history` one δs (m) per slot and wall.
+    pub fn upload_state(
+        &mut self,
+        particles: &Particles,
+        history: &[[u32; 4]],
+        wall_history: &[[f32; 4]],
+    ) {
+        self.submit();
+        let frame = self.frame;
+        let positions: Vec<[i32; 4]> = particles
+            .position
+            .iter()
+            .zip(&particles.id)
+            .map(|(x, &id)| frame.to_fixed(x.truncate()).extend(id as i32).to_array())
+            .collect();
+        let f32s = |v: &[Vec4]| v.iter().map(|&x| vec4_f32(x)).collect::<Vec<_>>();
+        let radii: Vec<f32> = particles.position.iter().map(|x| x.w as f32).collect();
+        let b = &self.buffers;
+        let queue = &self.gpu.queue;
+        queue.write_buffer(&b.pos, 0, bytemuck::cast_slice(&positions));
+        queue.write_buffer(&b.vel, 0, bytemuck::cast_slice(&f32s(&particles.velocity)));
+        queue.write_buffer(
+            &b.omega,
+            0,
+            bytemuck::cast_slice(&f32s(&particles.angular_velocity)),
+        );
+        queue.write_buffer(&b.radius, 0, bytemuck::cast_slice(&radii));
+        queue.write_buffer(&b.history[self.parity], 0, bytemuck::cast_slice(history));
+        if !wall_history.is_empty() {
+            queue.write_buffer(&b.wall_history, 0, bytemuck::cast_slice(wall_history));
+        }
+    }
+
+    /// The contact histories after the last step: [`HISTORY_SLOTS`] rows per slot and one
+    /// vector per slot and wall (see [`GpuState::upload_state`]).
+    pub fn download_history(&mut self) -> (Vec<[u32; 4]>, Vec<[f32; 4]>) {
+        self.submit();
+        let current = self.buffers.history[self.parity].clone();
+        let rows = self.read::<[u32; 4]>(&[&current]).remove(0);
+        let walls = if self.params.walls > 0 {
+            let walls = self.buffers.wall_history.clone();
+            self.read::<[f32; 4]>(&[&walls]).remove(0)
+        } else {
+            Vec::new()
+        };
+        (rows, walls)
     }
 
     /// What the device is.
@@ -359,18 +423,27 @@ impl GpuState {
         self.parts
     }
 
-    fn dispatch(&mut self, label: &str, which: fn(&Kernels) -> &wgpu::ComputePipeline, count: u32) {
-        let encoder = self.encoder.get_or_insert_with(|| {
-            self.gpu
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("steps"),
-                })
-        });
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some(label),
-            timestamp_writes: None,
-        });
+    fn dispatch(&mut self, which: fn(&Kernels) -> &wgpu::ComputePipeline, count: u32) {
+        if self.pass.is_none() {
+            let encoder = self.encoder.get_or_insert_with(|| {
+                self.gpu
+                    .device
+                    .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                        label: Some("steps"),
+                    })
+            });
+            // One compute pass per batch of steps: every dispatch is its own usage scope, so
+            // wgpu still orders them.
+            self.pass = Some(
+                encoder
+                    .begin_compute_pass(&wgpu::ComputePassDescriptor {
+                        label: Some("steps"),
+                        timestamp_writes: None,
+                    })
+                    .forget_lifetime(),
+            );
+        }
+        let pass = self.pass.as_mut().expect("an open pass");
         pass.set_pipeline(which(&self.kernels));
         pass.set_bind_group(0, &self.bind_groups[self.parity], &[]);
         pass.dispatch_workgroups(count.div_ceil(WORKGROUP).max(1), 1, 1);
@@ -379,16 +452,16 @@ impl GpuState {
     /// Encodes the broadphase: binning and the deterministic sort into cell order.
     pub fn encode_broadphase(&mut self) {
         let (n, cells) = (self.params.n, self.params.grid_dims[3]);
-        self.dispatch("bin", |k| &k.bin, n);
+        self.dispatch(|k| &k.bin, n);
         // One workgroup of 256 invocations.
-        self.dispatch("scan", |k| &k.scan, 1);
-        self.dispatch("scatter", |k| &k.scatter, n);
-        self.dispatch("sort cells", |k| &k.sort, cells);
+        self.dispatch(|k| &k.scan, 1);
+        self.dispatch(|k| &k.scatter, n);
+        self.dispatch(|k| &k.sort, cells);
     }
 
     /// Encodes the particle–particle contact forces.
     pub fn encode_pair_forces(&mut self) {
-        self.dispatch("pair forces", |k| &k.pairs, self.params.n);
+        self.dispatch(|k| &k.pairs, self.params.n);
     }
 
     /// Encodes the wall forces, first uploading the walls if they moved or changed speed.
@@ -406,11 +479,7 @@ impl GpuState {
             self.walls = blocks;
         }
         if self.kernels.walls.is_some() {
-            self.dispatch(
-                "wall forces",
-                |k| k.walls.as_ref().expect("wall kernel"),
-                self.params.n,
-            );
+            self.dispatch(|k| k.walls.as_ref().expect("wall kernel"), self.params.n);
         }
     }
 
@@ -423,7 +492,7 @@ impl GpuState {
                 .queue
                 .write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&self.params));
         }
-        self.dispatch("integrate", |k| &k.integrate, self.params.n);
+        self.dispatch(|k| &k.integrate, self.params.n);
         self.parity ^= 1;
         self.pending += 1;
         if self.pending >= BATCH_STEPS {
@@ -433,54 +502,73 @@ impl GpuState {
 
     /// Submits the steps encoded so far.
     pub fn submit(&mut self) {
+        // The pass must end before its encoder finishes.
+        self.pass = None;
         if let Some(encoder) = self.encoder.take() {
-            self.gpu.queue.submit([encoder.finish()]);
-            // Frees finished submissions without waiting.
-            let _ = self.gpu.device.poll(wgpu::PollType::Poll);
+            // At most two batches in flight: waiting for the one before frees what it held.
+            if let Some(previous) = self.in_flight.take()
+                && let Err(e) = self.gpu.device.poll(wgpu::PollType::Wait {
+                    submission_index: Some(previous),
+                    timeout: None,
+                })
+                && self.lost.is_none()
+            {
+                self.lost = Some(e.to_string());
+            }
+            self.in_flight = Some(self.gpu.queue.submit([encoder.finish()]));
         }
         self.pending = 0;
     }
 
-    fn read<T: Pod>(&self, buffers: &[&wgpu::Buffer]) -> Vec<Vec<T>> {
+    /// Copies `buffers` into the staging buffer (kept between readbacks, grown when needed),
+    /// waits for the GPU and returns their contents.
+    fn read<T: Pod>(&mut self, buffers: &[&wgpu::Buffer]) -> Vec<Vec<T>> {
         let device = &self.gpu.device;
+        let offsets: Vec<u64> = buffers
+            .iter()
+            .scan(0u64, |at, b| {
+                let start = *at;
+                *at += b.size().next_multiple_of(256);
+                Some(start)
+            })
+            .collect();
+        let total: u64 = buffers.iter().map(|b| b.size().next_multiple_of(256)).sum();
+        if self.staging.as_ref().is_none_or(|s| s.size() < total) {
+            self.staging = Some(device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("staging"),
+                size: total,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }));
+        }
+        let staging = self.staging.as_ref().expect("staging buffer");
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("readback"),
         });
-        let staging: Vec<wgpu::Buffer> = buffers
-            .iter()
-            .map(|b| {
-                let s = device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("staging"),
-                    size: b.size(),
-                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                });
-                encoder.copy_buffer_to_buffer(b, 0, &s, 0, b.size());
-                s
-            })
-            .collect();
-        self.gpu.queue.submit([encoder.finish()]);
-        for s in &staging {
-            s.slice(..).map_async(wgpu::MapMode::Read, |r| {
-                r.expect("mapping a staging buffer for reading");
-            });
+        for (b, &at) in buffers.iter().zip(&offsets) {
+            encoder.copy_buffer_to_buffer(b, 0, staging, at, b.size());
         }
+        self.gpu.queue.submit([encoder.finish()]);
+        let slice = staging.slice(..total);
+        slice.map_async(wgpu::MapMode::Read, |r| {
+            r.expect("mapping the staging buffer for reading");
+        });
         device
             .poll(wgpu::PollType::wait_indefinitely())
             .expect("waiting for the GPU");
-        staging
-            .iter()
-            .map(|s| {
-                let data = bytemuck::cast_slice::<u8, T>(
-                    &s.slice(..)
-                        .get_mapped_range()
-                        .expect("a mapped staging buffer"),
-                )
-                .to_vec();
-                s.unmap();
-                data
-            })
-            .collect()
+        let data = {
+            let view = slice.get_mapped_range().expect("a mapped staging buffer");
+            buffers
+                .iter()
+                .zip(&offsets)
+                .map(|(b, &at)| {
+                    let range = at as usize..(at + b.size()) as usize;
+                    bytemuck::cast_slice::<u8, T>(&view[range]).to_vec()
+                })
+                .collect()
+        };
+        staging.unmap();
+        data
     }
 
     /// Waits for the encoded steps and copies the particles and their loads into the CPU's
@@ -489,9 +577,11 @@ impl GpuState {
     pub fn download(&mut self, particles: &mut Particles, loads: &mut Loads) -> Result<(), String> {
         self.submit();
         let b = &self.buffers;
-        let status = self.read::<u32>(&[&b.status]).remove(0);
-        let ints = self.read::<[i32; 4]>(&[&b.pos]).remove(0);
-        let floats = self.read::<[f32; 4]>(&[&b.vel, &b.omega, &b.force, &b.torque]);
+        let sources = [&b.pos, &b.vel, &b.omega, &b.force, &b.torque, &b.status].map(Clone::clone);
+        let mut words = self.read::<[u32; 4]>(&sources.each_ref());
+        let status = words.pop().expect("status")[0];
+        let ints: Vec<[i32; 4]> = bytemuck::cast_vec(words.remove(0));
+        let floats: Vec<Vec<[f32; 4]>> = words.into_iter().map(bytemuck::cast_vec).collect();
         let n = particles.len();
         let to64 = |v: &[f32; 4], w: Real| Vec4::new(v[0].into(), v[1].into(), v[2].into(), w);
         for s in 0..n {
@@ -508,6 +598,9 @@ impl GpuState {
             .iter()
             .map(|t| to64(t, t[3].into()))
             .collect();
+        if let Some(e) = &self.lost {
+            return Err(format!("the GPU stopped: {e}"));
+        }
         if status[0] > HISTORY_SLOTS {
             return Err(format!(
                 "particle {} has {} contacts, more than the GPU's {HISTORY_SLOTS} history slots \

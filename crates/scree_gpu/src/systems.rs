@@ -2,10 +2,15 @@
 //! [`StepSystems`] sets as the CPU's systems, and the mirror copies the state back for the CPU.
 
 use bevy_ecs::prelude::*;
-use scree_core::{Loads, Particles, SimClock, StepSchedule, StepSystems};
+use scree_broadphase::{BroadphaseConfig, NeighborList};
+use scree_contact::gpu::{HistoryCodec, HistoryVectors};
+use scree_core::{Loads, Particles, SimClock, StepSchedule, StepSystems, Vec3};
 use scree_walls::Walls;
 
-use crate::state::GpuState;
+use crate::state::{GpuState, HISTORY_SLOTS};
+
+/// The partner id that ends a row of history slots (`NO_PARTNER` in WGSL).
+const NO_PARTNER: u32 = u32::MAX;
 
 /// The first error the GPU flagged (see [`GpuState::download`]); `None` while healthy.
 #[derive(Resource, Debug, Clone, Default, PartialEq)]
@@ -77,4 +82,98 @@ pub fn mirror(world: &mut World) -> Result<(), String> {
         Some(e) => Err(e.clone()),
         None => Ok(()),
     }
+}
+
+/// Puts the GPU's state into the world's checkpoint parts in the CPU's form, so that the
+/// checkpoint resumes on either backend: the particles and loads (the mirror), a neighbour list
+/// built over the current slots (without re-sorting them), and the law's histories aligned with
+/// it ([`HistoryCodec`]). A no-op in a world without the GPU backend.
+pub fn prepare_checkpoint(world: &mut World) -> Result<(), String> {
+    if !world.contains_resource::<GpuState>() {
+        return Ok(());
+    }
+    mirror(world)?;
+    let (rows, walls) = world.resource_mut::<GpuState>().download_history();
+    let mut config = *world.resource::<BroadphaseConfig>();
+    config.sort_every = 0;
+    let mut particles = world.resource::<Particles>().clone();
+    let mut list = NeighborList::default();
+    list.rebuild(&mut particles, &config);
+    let codec = *world.resource::<HistoryCodec>();
+    if codec.keeps_history {
+        let slots = HISTORY_SLOTS as usize;
+        let vector = |h: &[u32; 4]| {
+            let c = |k: usize| f64::from(f32::from_bits(h[k]));
+            Vec3::new(c(0), c(1), c(2))
+        };
+        let pairs = (0..list.len())
+            .map(|k| {
+                // `i` is the slot of the smaller id: the side the GPU evaluates a pair from.
+                let (a, b) = (list.i[k] as usize, list.j[k] as usize);
+                let partner = particles.id[b];
+                rows[a * slots..(a + 1) * slots]
+                    .iter()
+                    .take_while(|h| h[3] != NO_PARTNER)
+                    .find(|h| h[3] == partner)
+                    .map_or(Vec3::ZERO, vector)
+            })
+            .collect();
+        let walls = walls
+            .iter()
+            .map(|w| Vec3::new(w[0].into(), w[1].into(), w[2].into()))
+            .collect();
+        (codec.import)(world, HistoryVectors { pairs, walls });
+    }
+    world.insert_resource(list);
+    Ok(())
+}
+
+/// Uploads a restored checkpoint's state (from either backend) to the GPU: the particles in
+/// their slots and the law's histories turned into per-particle rows. A no-op in a world without
+/// the GPU backend.
+pub fn restore_checkpoint(world: &mut World) -> Result<(), String> {
+    if !world.contains_resource::<GpuState>() {
+        return Ok(());
+    }
+    let particles = world.resource::<Particles>().clone();
+    let n = particles.len();
+    let slots = HISTORY_SLOTS as usize;
+    let mut rows = vec![[0, 0, 0, NO_PARTNER]; n * slots];
+    let mut filled = vec![0usize; n];
+    let codec = *world.resource::<HistoryCodec>();
+    let vectors = if codec.keeps_history {
+        (codec.export)(world)
+    } else {
+        HistoryVectors::default()
+    };
+    let list = world.resource::<NeighborList>();
+    if vectors.pairs.len() == list.len() {
+        for (k, v) in vectors.pairs.iter().enumerate() {
+            if *v == Vec3::ZERO {
+                continue;
+            }
+            let (a, b) = (list.i[k] as usize, list.j[k] as usize);
+            let bits = v.as_vec3().to_array().map(f32::to_bits);
+            for (own, partner) in [(a, b), (b, a)] {
+                if filled[own] == slots {
+                    return Err(format!(
+                        "particle {} has more than the GPU's {HISTORY_SLOTS} contacts with history",
+                        particles.id[own]
+                    ));
+                }
+                rows[own * slots + filled[own]] =
+                    [bits[0], bits[1], bits[2], particles.id[partner]];
+                filled[own] += 1;
+            }
+        }
+    }
+    let walls: Vec<[f32; 4]> = vectors
+        .walls
+        .iter()
+        .map(|v| v.as_vec3().extend(0.0).to_array())
+        .collect();
+    world
+        .resource_mut::<GpuState>()
+        .upload_state(&particles, &rows, &walls);
+    Ok(())
 }

@@ -95,6 +95,14 @@ impl PairKernel for LinearKernel {
             self.sliding_friction,
         ))
     }
+
+    fn history_vector(history: &Vec3) -> Vec3 {
+        *history
+    }
+
+    fn history_from_vector(v: Vec3) -> Vec3 {
+        v
+    }
 }
 
 #[cfg(test)]

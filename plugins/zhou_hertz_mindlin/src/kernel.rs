@@ -201,6 +201,14 @@ impl PairKernel for ZhouKernel {
                 .gpu_params(self.sliding_friction, self.slip_ratio),
         )
     }
+
+    fn history_vector(history: &TangentialDisplacement) -> Vec3 {
+        history.0
+    }
+
+    fn history_from_vector(v: Vec3) -> TangentialDisplacement {
+        TangentialDisplacement(v)
+    }
 }
 
 #[cfg(test)]
