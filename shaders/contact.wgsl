@@ -27,7 +27,7 @@ fn pair_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let pi = pos[i];
     let id_i = u32(pi.w);
-    let ri = radius[i];
+    let ri = radius_m(i);
     let home = cell_coords(pi.xyz);
     let dims = P.grid_dims.xyz;
     let x_first = select(home.x - 1u, 0u, home.x == 0u);
@@ -56,23 +56,34 @@ fn pair_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
                     continue;
                 }
                 let pj = pos[j];
-                let rj = radius[j];
-                let d = fixed_difference(pi.xyz, pj.xyz);
-                let reach = ri + rj;
+                let delta = pi.xyz - pj.xyz;
+                let d = vec3<f32>(delta) * P.unit;
+                let reach_units = radius[i] + radius[j];
+                let reach = f32(reach_units) * P.unit;
                 let dist2 = dot(d, d);
-                if (dist2 >= reach * reach) {
+                // A cheap rejection in f32, with room for its rounding, then the exact test.
+                if (dist2 >= 1.0001 * reach * reach) {
+                    continue;
+                }
+                let excess = excess_over(
+                    add_wide(add_wide(square_wide(delta.x), square_wide(delta.y)), square_wide(delta.z)),
+                    reach_units,
+                );
+                // The sub-unit parts of the two centres, to first order along the line of centres.
+                let sub_unit = dot(d, (pos_frac[i].xyz - pos_frac[j].xyz) * P.unit) / sqrt(dist2);
+                let overlap = -(excess + sub_unit);
+                if (overlap <= 0.0) {
                     continue;
                 }
                 let id_j = u32(pj.w);
                 let i_first = id_i < id_j;
                 let a = select(j, i, i_first);
                 let b = select(i, j, i_first);
-                let ra = radius[a];
-                let rb = radius[b];
+                let ra = radius_m(a);
+                let rb = radius_m(b);
                 let dab = select(-d, d, i_first);
                 let dist = sqrt(dist2);
                 let normal = dab / dist;
-                let overlap = reach - dist;
                 let half = 0.5 * overlap;
                 let va = vel[a];
                 let vb = vel[b];
@@ -133,21 +144,43 @@ fn wall_forces(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let p = pos[i];
-    let r = radius[i];
+    let r = radius_m(i);
+    let sub_unit = pos_frac[i].xyz * P.unit;
     var f = force[i];
     var t = torque[i];
     for (var w = 0u; w < P.walls; w++) {
         let wall = walls[w];
-        let rel = fixed_difference(p.xyz, wall.point.xyz);
+        let delta = p.xyz - wall.point.xyz;
+        let rel = vec3<f32>(delta) * P.unit;
         var normal = wall.dir.xyz;
         var overlap = 0.0;
-        if (wall.point.w == 0) {
-            overlap = r - dot(rel, normal);
+        let shape = wall.point.w;
+        if (shape == WALL_PLANE) {
+            overlap = r - dot(rel, normal) - dot(sub_unit, normal);
+        } else if (shape == WALL_AXIS_PLANE) {
+            // The normal is ±e_k: the gap in units is exact, the sub-unit part added after.
+            let k = wall.axis.x;
+            let along = select(select(delta.z, delta.y, k == 1), delta.x, k == 0);
+            let gap = select(along, -along, dot(normal, vec3<f32>(1.0)) < 0.0);
+            if (gap - 1 < radius[i]) {
+                overlap = f32(radius[i] - gap) * P.unit - dot(sub_unit, normal);
+            }
         } else {
             let radial = rel - dot(rel, wall.dir.xyz) * wall.dir.xyz;
             let dist = sqrt(dot(radial, radial));
-            overlap = dist + r - wall.dir.w;
             normal = -radial / dist;
+            if (shape == WALL_AXIS_CYLINDER) {
+                // The two coordinates across the axis, squared exactly.
+                let k = wall.axis.x;
+                let s = add_wide(
+                    add_wide(square_wide(select(delta.x, 0, k == 0)), square_wide(select(delta.y, 0, k == 1))),
+                    square_wide(select(delta.z, 0, k == 2)),
+                );
+                overlap = excess_over(s, wall.axis.y - radius[i]);
+            } else {
+                overlap = dist + r - wall.dir.w;
+            }
+            overlap -= dot(sub_unit, normal);
             if (dist == 0.0) {
                 overlap = 0.0;
             }

@@ -1,5 +1,5 @@
-// Leap-frog, as scree_integrate: v += Δt·(F/m + g), x += Δt·v (in fixed-point units, rounded
-// to the nearest), ω += Δt·T/I with the rolling resistance applied last and never reversing a
+// Leap-frog, as scree_integrate: v += Δt·(F/m + g), x += Δt·v (in fixed-point units, whole
+// units into the integer centre, the rest carried in pos_frac), ω += Δt·T/I with the rolling resistance applied last and never reversing a
 // spin. A non-finite velocity is counted in the status buffer for the host to report.
 
 fn is_finite3(v: vec3<f32>) -> bool {
@@ -25,8 +25,12 @@ fn integrate(@builtin(global_invocation_id) gid: vec3<u32>) {
         atomicMin(&status[3], u32(pos[i].w));
         return;
     }
+    // The displacement in units, added to the carried fraction; whole units move the centre.
+    let moved = pos_frac[i].xyz + dt * vn * P.inv_unit;
+    let whole = round(moved);
     let p = pos[i];
-    pos[i] = vec4<i32>(p.xyz + vec3<i32>(round(dt * vn * P.inv_unit)), p.w);
+    pos[i] = vec4<i32>(p.xyz + vec3<i32>(whole), p.w);
+    pos_frac[i] = vec4<f32>(moved - whole, 0.0);
 //#if ROTATION
     let w = omega[i];
     let tq = torque[i];

@@ -3,8 +3,9 @@
 //! failure there), a real GPU where there is one; skipped with a notice where there is none.
 //!
 //! The GPU computes in f32 with fixed-point positions, so it agrees with the CPU to f32's
-//! precision, not bit for bit: an impact's peak overlap and force to 1e-4, its restitution's
-//! 1 − e to 1e-3, its contact time to one step. Two GPU runs agree bit for bit.
+//! precision, not bit for bit: an impact's peak overlap and force to 1e-5, its restitution's
+//! 1 − e to 1e-4 (e to 1e-6 when elastic), its contact time to one step. Two GPU runs agree bit
+//! for bit.
 
 use scree_config::{Backend, SceneConfig};
 use scree_core::{Particles, Real};
@@ -61,12 +62,12 @@ fn impacts_on_the_gpu_agree_with_the_cpu_to_f32_precision() {
                 "{file}: {what}: GPU {b}, CPU {a} (tolerance {tol})"
             );
         };
-        close("max overlap", cpu.max_overlap_m, gpu.max_overlap_m, 1e-4);
+        close("max overlap", cpu.max_overlap_m, gpu.max_overlap_m, 1e-5);
         close(
             "max force",
             cpu.max_normal_force_n,
             gpu.max_normal_force_n,
-            1e-4,
+            1e-5,
         );
         assert!(
             (cpu.contact_duration_s - gpu.contact_duration_s).abs() <= 1.01 * dt,
@@ -74,13 +75,10 @@ fn impacts_on_the_gpu_agree_with_the_cpu_to_f32_precision() {
             gpu.contact_duration_s,
             cpu.contact_duration_s
         );
-        // 1 − e to 1e-3 of itself, or to 1e-5 where the law is elastic (e = 1). Chung & Ooi's
-        // test 2 is f32's limit: a 0.1 m sphere on a stiff wall overlaps by 1e-6 of its radius,
-        // and the wall's gap, rounded to f32 at 0.1 m (7.5e-9 m), carries 4e-5 of e.
+        // 1 − e to 1e-4 of itself, or e to 1e-6 where the law is elastic (e = 1).
         let loss = 1.0 - cpu.restitution_normal;
-        let floor = if file.contains("test2") { 1e-4 } else { 1e-5 };
         assert!(
-            (cpu.restitution_normal - gpu.restitution_normal).abs() <= (1e-3 * loss).max(floor),
+            (cpu.restitution_normal - gpu.restitution_normal).abs() <= (1e-4 * loss).max(1e-6),
             "{file}: restitution: GPU {}, CPU {}",
             gpu.restitution_normal,
             cpu.restitution_normal

@@ -124,6 +124,7 @@ fn host_structs_have_the_wgsl_layout() {
             as_u32(&[
                 offset_of!(WallBlock, point),
                 offset_of!(WallBlock, center),
+                offset_of!(WallBlock, axis),
                 offset_of!(WallBlock, dir),
                 offset_of!(WallBlock, velocity),
                 offset_of!(WallBlock, angular_velocity),

@@ -31,14 +31,7 @@ impl Simulation {
         progress: String,
     ) -> Result<Checkpoint, RunError> {
         // On the GPU backend the parts are first filled from the GPU, in the CPU's form.
-        scree_gpu::prepare_checkpoint(&mut self.world).map_err(|diagnosis| {
-            let clock = self.clock();
-            RunError::Diverged {
-                step: clock.step,
-                time: clock.time,
-                diagnosis,
-            }
-        })?;
+        scree_gpu::prepare_checkpoint(&mut self.world).map_err(|d| self.diverged(d))?;
         let clock = self.clock();
         let config = toml::to_string(config)
             .map_err(|e| RunError::Output(format!("the config does not serialise: {e}")))?;

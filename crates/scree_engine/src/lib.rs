@@ -221,14 +221,17 @@ impl Simulation {
     /// backend); an error is what the GPU flagged (a contact-history overflow, non-finite
     /// velocities), as a divergence.
     pub fn sync(&mut self) -> Result<(), RunError> {
-        scree_gpu::mirror(&mut self.world).map_err(|diagnosis| {
-            let clock = self.clock();
-            RunError::Diverged {
-                step: clock.step,
-                time: clock.time,
-                diagnosis,
-            }
-        })
+        scree_gpu::mirror(&mut self.world).map_err(|diagnosis| self.diverged(diagnosis))
+    }
+
+    /// The divergence `diagnosis` at the current step.
+    fn diverged(&self, diagnosis: String) -> RunError {
+        let clock = self.clock();
+        RunError::Diverged {
+            step: clock.step,
+            time: clock.time,
+            diagnosis,
+        }
     }
 
     /// Runs the sample set after every `steps`-th step (0: never).

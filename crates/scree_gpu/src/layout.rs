@@ -56,10 +56,15 @@ impl From<&GpuMaterial> for MaterialBlock {
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct WallBlock {
-    /// A point of the plane or of the cylinder's axis, fixed-point units; w: 0 plane, 1 cylinder.
+    /// A point of the plane or of the cylinder's axis, fixed-point units; w: the shape, one of
+    /// [`WallBlock::PLANE`], [`WallBlock::CYLINDER`], [`WallBlock::AXIS_PLANE`],
+    /// [`WallBlock::AXIS_CYLINDER`].
     pub point: [i32; 4],
     /// The centre of the wall's rotation, fixed-point units (w unused).
     pub center: [i32; 4],
+    /// For the axis-aligned shapes: the coordinate axis (x), the cylinder's radius in fixed-point
+    /// units (y); zw unused.
+    pub axis: [i32; 4],
     /// The plane's unit normal or the cylinder's unit axis; w: the cylinder's radius, m.
     pub dir: [f32; 4],
     /// Translation velocity, m/s (w unused).
@@ -68,21 +73,49 @@ pub struct WallBlock {
     pub angular_velocity: [f32; 4],
 }
 
+/// The coordinate axis `v` lies along, if it does (one component ±1, the others 0).
+fn coordinate_axis(v: DVec3) -> Option<i32> {
+    let a = v.to_array();
+    let k = (0..3).find(|&k| a[k].abs() == 1.0)?;
+    (a.iter().filter(|c| **c != 0.0).count() == 1).then_some(k as i32)
+}
+
 impl WallBlock {
+    /// A plane of any orientation (f32 gap).
+    pub const PLANE: i32 = 0;
+    /// A cylinder of any orientation (f32 distance).
+    pub const CYLINDER: i32 = 1;
+    /// A plane normal to a coordinate axis (exact gap in fixed point).
+    pub const AXIS_PLANE: i32 = 2;
+    /// A cylinder along a coordinate axis (exact squared distance in fixed point).
+    pub const AXIS_CYLINDER: i32 = 3;
+
     /// The wall as the GPU sees it in `frame`.
     pub fn new(wall: &Wall, frame: &FixedFrame) -> Self {
         let (point, kind, dir, radius) = match wall.shape {
-            WallShape::Plane { point, normal } => (point, 0, normal, 0.0),
+            WallShape::Plane { point, normal } => match coordinate_axis(normal) {
+                Some(k) => (point, [Self::AXIS_PLANE, k, 0], normal, 0.0),
+                None => (point, [Self::PLANE, 0, 0], normal, 0.0),
+            },
             WallShape::Cylinder {
                 point,
                 axis,
                 radius,
-            } => (point, 1, axis, radius),
+            } => match coordinate_axis(axis) {
+                Some(k) => (
+                    point,
+                    [Self::AXIS_CYLINDER, k, frame.to_units(radius)],
+                    axis,
+                    radius,
+                ),
+                None => (point, [Self::CYLINDER, 0, 0], axis, radius),
+            },
         };
         let m = wall.motion;
         Self {
-            point: frame.to_fixed(point).extend(kind).to_array(),
+            point: frame.to_fixed(point).extend(kind[0]).to_array(),
             center: frame.to_fixed(m.center).extend(0).to_array(),
+            axis: [kind[1], kind[2], 0, 0],
             dir: dir.as_vec3().extend(radius as f32).to_array(),
             velocity: m.velocity.as_vec3().extend(0.0).to_array(),
             angular_velocity: m.angular_velocity.as_vec3().extend(0.0).to_array(),
@@ -117,6 +150,26 @@ impl FixedFrame {
     pub fn to_fixed(&self, x: DVec3) -> IVec3 {
         let q = ((x - self.origin) / self.unit).round();
         IVec3::new(q.x as i32, q.y as i32, q.z as i32)
+    }
+
+    /// `x` (m) as the nearest fixed-point position and the rest, in units (in [−½, ½]).
+    pub fn split(&self, x: DVec3) -> (IVec3, DVec3) {
+        let q = (x - self.origin) / self.unit;
+        let whole = q.round();
+        (
+            IVec3::new(whole.x as i32, whole.y as i32, whole.z as i32),
+            q - whole,
+        )
+    }
+
+    /// The position of fixed-point `q` plus `fraction` units, m.
+    pub fn to_metres_with(&self, q: IVec3, fraction: DVec3) -> DVec3 {
+        self.to_metres(q) + fraction * self.unit
+    }
+
+    /// The nearest whole number of units to `length` (m).
+    pub fn to_units(&self, length: Real) -> i32 {
+        (length / self.unit).round() as i32
     }
 
     /// The position of fixed-point `q`, m (exact).

@@ -26,13 +26,14 @@ pub const BATCH_STEPS: u32 = 64;
 /// Invocations per workgroup of the per-particle and per-cell kernels.
 const WORKGROUP: u32 = 64;
 /// Storage buffers the kernels bind (all of `shaders/common.wgsl` but the uniform).
-pub const STORAGE_BUFFERS: u32 = 17;
+pub const STORAGE_BUFFERS: u32 = 18;
 /// Most cells of the grid; coarser cells beyond it.
 const MAX_CELLS: u64 = 1 << 24;
 
 struct Buffers {
     params: wgpu::Buffer,
     pos: wgpu::Buffer,
+    pos_frac: wgpu::Buffer,
     vel: wgpu::Buffer,
     omega: wgpu::Buffer,
     radius: wgpu::Buffer,
@@ -162,6 +163,22 @@ fn vec4_f32(v: Vec4) -> [f32; 4] {
     v.as_vec4().to_array()
 }
 
+/// The centres of `particles` in `frame`: whole units and the id (w), and the sub-unit rest.
+fn fixed_positions(frame: &FixedFrame, particles: &Particles) -> (Vec<[i32; 4]>, Vec<[f32; 4]>) {
+    particles
+        .position
+        .iter()
+        .zip(&particles.id)
+        .map(|(x, &id)| {
+            let (whole, fraction) = frame.split(x.truncate());
+            (
+                whole.extend(id as i32).to_array(),
+                fraction.as_vec3().extend(0.0).to_array(),
+            )
+        })
+        .unzip()
+}
+
 /// What a scene asks of the GPU backend.
 pub struct GpuScene<'a> {
     /// The law as the GPU composes it.
@@ -218,15 +235,10 @@ impl GpuState {
             pad: [0; 2],
         };
         let gpu_device = &gpu.device;
-        let positions: Vec<[i32; 4]> = p
-            .position
-            .iter()
-            .zip(&p.id)
-            .map(|(x, &id)| frame.to_fixed(x.truncate()).extend(id as i32).to_array())
-            .collect();
+        let (positions, fractions) = fixed_positions(&frame, p);
         let velocities: Vec<[f32; 4]> = p.velocity.iter().map(|&v| vec4_f32(v)).collect();
         let spins: Vec<[f32; 4]> = p.angular_velocity.iter().map(|&v| vec4_f32(v)).collect();
-        let radii: Vec<f32> = p.position.iter().map(|x| x.w as f32).collect();
+        let radii: Vec<i32> = p.position.iter().map(|x| frame.to_units(x.w)).collect();
         let empty_history: Vec<[u32; 4]> = vec![[0, 0, 0, u32::MAX]; n * HISTORY_SLOTS as usize];
         let mut materials = vec![MaterialBlock::from(&scene.law.pair)];
         materials.extend(scene.law.walls.iter().map(MaterialBlock::from));
@@ -243,6 +255,7 @@ impl GpuState {
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             }),
             pos: storage(gpu_device, "pos", bytemuck::cast_slice(&positions)),
+            pos_frac: storage(gpu_device, "pos_frac", bytemuck::cast_slice(&fractions)),
             vel: storage(gpu_device, "vel", bytemuck::cast_slice(&velocities)),
             omega: storage(gpu_device, "omega", bytemuck::cast_slice(&spins)),
             radius: storage(gpu_device, "radius", bytemuck::cast_slice(&radii)),
@@ -274,7 +287,7 @@ impl GpuState {
                 gpu_device,
                 "walls",
                 if walls.is_empty() {
-                    &[0u8; 80]
+                    &[0u8; std::mem::size_of::<WallBlock>()]
                 } else {
                     bytemuck::cast_slice(&walls)
                 },
@@ -306,7 +319,7 @@ impl GpuState {
             integrate: pipeline("integrate")?,
         };
         let group = |old: &wgpu::Buffer, new: &wgpu::Buffer| {
-            let all: [&wgpu::Buffer; 18] = [
+            let all: [&wgpu::Buffer; 19] = [
                 &buffers.params,
                 &buffers.pos,
                 &buffers.vel,
@@ -325,6 +338,7 @@ impl GpuState {
                 &buffers.status,
                 &material_buffer,
                 &buffers.walls,
+                &buffers.pos_frac,
             ];
             let entries: Vec<wgpu::BindGroupEntry> = all
                 .iter()
@@ -374,17 +388,17 @@ impl GpuState {
     ) {
         self.submit();
         let frame = self.frame;
-        let positions: Vec<[i32; 4]> = particles
+        let (positions, fractions) = fixed_positions(&frame, particles);
+        let f32s = |v: &[Vec4]| v.iter().map(|&x| vec4_f32(x)).collect::<Vec<_>>();
+        let radii: Vec<i32> = particles
             .position
             .iter()
-            .zip(&particles.id)
-            .map(|(x, &id)| frame.to_fixed(x.truncate()).extend(id as i32).to_array())
+            .map(|x| frame.to_units(x.w))
             .collect();
-        let f32s = |v: &[Vec4]| v.iter().map(|&x| vec4_f32(x)).collect::<Vec<_>>();
-        let radii: Vec<f32> = particles.position.iter().map(|x| x.w as f32).collect();
         let b = &self.buffers;
         let queue = &self.gpu.queue;
         queue.write_buffer(&b.pos, 0, bytemuck::cast_slice(&positions));
+        queue.write_buffer(&b.pos_frac, 0, bytemuck::cast_slice(&fractions));
         queue.write_buffer(&b.vel, 0, bytemuck::cast_slice(&f32s(&particles.velocity)));
         queue.write_buffer(
             &b.omega,
@@ -577,7 +591,16 @@ impl GpuState {
     pub fn download(&mut self, particles: &mut Particles, loads: &mut Loads) -> Result<(), String> {
         self.submit();
         let b = &self.buffers;
-        let sources = [&b.pos, &b.vel, &b.omega, &b.force, &b.torque, &b.status].map(Clone::clone);
+        let sources = [
+            &b.pos,
+            &b.pos_frac,
+            &b.vel,
+            &b.omega,
+            &b.force,
+            &b.torque,
+            &b.status,
+        ]
+        .map(Clone::clone);
         let mut words = self.read::<[u32; 4]>(&sources.each_ref());
         let status = words.pop().expect("status")[0];
         let ints: Vec<[i32; 4]> = bytemuck::cast_vec(words.remove(0));
@@ -587,14 +610,15 @@ impl GpuState {
         for s in 0..n {
             let q = IVec3::new(ints[s][0], ints[s][1], ints[s][2]);
             let r = particles.position[s].w;
-            particles.position[s] = self.frame.to_metres(q).extend(r);
+            let fraction = to64(&floats[0][s], 0.0).truncate();
+            particles.position[s] = self.frame.to_metres_with(q, fraction).extend(r);
             let inv_mass = particles.velocity[s].w;
-            particles.velocity[s] = to64(&floats[0][s], inv_mass);
+            particles.velocity[s] = to64(&floats[1][s], inv_mass);
             let inv_inertia = particles.angular_velocity[s].w;
-            particles.angular_velocity[s] = to64(&floats[1][s], inv_inertia);
+            particles.angular_velocity[s] = to64(&floats[2][s], inv_inertia);
         }
-        loads.force = floats[2][..n].iter().map(|f| to64(f, 0.0)).collect();
-        loads.torque = floats[3][..n]
+        loads.force = floats[3][..n].iter().map(|f| to64(f, 0.0)).collect();
+        loads.torque = floats[4][..n]
             .iter()
             .map(|t| to64(t, t[3].into()))
             .collect();

@@ -80,8 +80,10 @@ impl Scene for ImpactScene {
         let r = Self::radius(config);
         let angle = self.angle_deg.to_radians();
         let dir = Vec3::new(angle.sin(), -angle.cos(), 0.0);
-        // Contact starts a few steps after t = 0.
-        let gap = 3.0 * self.speed * angle.cos() * scree_engine::resolve_dt(config)?;
+        // Contact starts a few steps after t = 0, mid-step: a gap of a whole number of steps
+        // would put the first contact exactly at zero overlap, where rounding alone decides
+        // whether a dashpot acts for one more step.
+        let gap = 3.5 * self.speed * angle.cos() * scree_engine::resolve_dt(config)?;
         let sphere = |position: Vec3, velocity: Vec3, spin: Real| ParticleInit {
             position,
             velocity,
