@@ -10,21 +10,31 @@ use scree_gpu::{AdapterDescription, GpuDevice, device_needs};
 use scree_walls::GluedParticles;
 
 /// The backend a simulation runs on, as reported in `summary.json`.
-#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct BackendReport {
     /// `cpu` or `gpu`.
-    pub backend: &'static str,
+    pub backend: String,
     /// The GPU adapter, for `gpu`.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub adapter: Option<AdapterDescription>,
 }
 
 impl BackendReport {
     /// The CPU backend.
-    pub const CPU: BackendReport = BackendReport {
-        backend: "cpu",
-        adapter: None,
-    };
+    pub fn cpu() -> Self {
+        Self {
+            backend: "cpu".into(),
+            adapter: None,
+        }
+    }
+
+    /// The GPU backend on `adapter`.
+    pub fn gpu(adapter: AdapterDescription) -> Self {
+        Self {
+            backend: "gpu".into(),
+            adapter: Some(adapter),
+        }
+    }
 }
 
 /// What the scene needs that the GPU backend does not run, if anything.

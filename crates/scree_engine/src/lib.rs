@@ -170,10 +170,7 @@ impl Simulation {
                 }
                 world.insert_resource(Walls { walls });
                 register_state::<Walls>(&mut world, "walls");
-                BackendReport {
-                    backend: "gpu",
-                    adapter: Some(adapter),
-                }
+                BackendReport::gpu(adapter)
             }
             None => {
                 scree_broadphase::install(&mut schedule, &mut world, broadphase);
@@ -197,7 +194,7 @@ impl Simulation {
                         rolling: outputs.spin_capped_rolling,
                     },
                 );
-                BackendReport::CPU
+                BackendReport::cpu()
             }
         };
         schedule.add(StepSystems::Integrate, advance_clock);

@@ -1,6 +1,6 @@
 //! Finding a GPU: the adapter, the device with the limits a scene needs, and what to report.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Set to `1` to make a missing adapter an error in the GPU tests instead of a skip (CI).
 pub const REQUIRE_GPU_VAR: &str = "SCREE_REQUIRE_GPU";
@@ -40,7 +40,7 @@ pub enum GpuError {
 }
 
 /// The adapter a run used, as logged and written to `summary.json`.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct AdapterDescription {
     /// The adapter's name (e.g. "NVIDIA H100 80GB HBM3", "llvmpipe (LLVM 15.0.6, 256 bits)").
     pub name: String,

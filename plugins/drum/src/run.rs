@@ -24,8 +24,9 @@ use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
 use scree_core::{Particles, Real, SimClock, Vec3, format_number, format_vector};
 use scree_engine::{
-    CHECKPOINT_FILE, FAILURE_FILES, HealthLimits, HealthReport, RunControl, RunError, RunOptions,
-    RunOutcome, SceneQuantity, SceneRunner, Simulation, check_output_dir, io_error, rayleigh_time,
+    BackendReport, CHECKPOINT_FILE, FAILURE_FILES, HealthLimits, HealthReport, RunControl,
+    RunError, RunOptions, RunOutcome, SceneQuantity, SceneRunner, Simulation, check_output_dir,
+    io_error, rayleigh_time,
 };
 use serde::{Deserialize, Serialize};
 
@@ -307,9 +308,10 @@ pub struct DrumSummary {
     pub wall_time_s: Real,
     /// (free + glued particles) × steps / wall time, 1/s: the cost of every sphere simulated.
     pub particle_steps_per_s: Real,
-    /// Backend that ran the steps.
-    pub backend: String,
-    /// Worker threads.
+    /// Backend that ran the steps (`backend`, and `adapter` on the GPU).
+    #[serde(flatten)]
+    pub backend: BackendReport,
+    /// Worker threads of the CPU.
     pub threads: usize,
     /// Stationarity of the sampling window.
     pub steady_state: SteadyState,
@@ -504,7 +506,7 @@ impl<'a> DrumRun<'a> {
         }
     }
 
-    fn write_snapshot_if_due(&self) -> Result<(), RunError> {
+    fn write_snapshot_if_due(&mut self) -> Result<(), RunError> {
         let Some((every, dir)) = &self.snapshots else {
             return Ok(());
         };
@@ -512,7 +514,10 @@ impl<'a> DrumRun<'a> {
         if !step.is_multiple_of(*every) {
             return Ok(());
         }
-        std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+        let dir = dir.clone();
+        // On the GPU backend the particles come back for the snapshot.
+        self.sim.sync()?;
+        std::fs::create_dir_all(&dir).map_err(io_error(&dir))?;
         let path = dir.join(format!("particles_{step:010}.vtp"));
         scree_analysis::write_particles_vtp(&path, self.sim.particles()).map_err(io_error(&path))
     }
@@ -790,7 +795,7 @@ impl<'a> DrumRun<'a> {
             simulated_time_s: clock.time,
             wall_time_s: progress.wall_time,
             particle_steps_per_s: simulated as Real * clock.step as Real / progress.wall_time,
-            backend: "cpu".into(),
+            backend: self.sim.backend().clone(),
             threads: rayon::current_num_threads(),
             steady_state,
             settled_solid_fraction: settled.solid_fraction,

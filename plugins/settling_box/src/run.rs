@@ -49,7 +49,10 @@ pub struct BoxSummary {
     /// What the health checks saw: the peak overlap against the Hertz overlap at the impact
     /// speed, and the peak kinetic energy.
     pub health: HealthReport,
-    /// Worker threads.
+    /// Backend that ran the steps (`backend`, and `adapter` on the GPU).
+    #[serde(flatten)]
+    pub backend: scree_engine::BackendReport,
+    /// Worker threads of the CPU.
     pub threads: usize,
     /// Version of scree that ran.
     pub scree_version: &'static str,
@@ -96,6 +99,7 @@ impl SettlingBox {
             wall_time_s: wall_time,
             particle_steps_per_s: p.len() as Real * clock.step as Real / wall_time,
             health: sim.health_report(limits),
+            backend: sim.backend().clone(),
             threads: rayon::current_num_threads(),
             scree_version: env!("CARGO_PKG_VERSION"),
             config: serde_json::to_value(config).unwrap_or(serde_json::Value::Null),
