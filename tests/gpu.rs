@@ -307,3 +307,28 @@ fn a_small_drum_resumed_on_the_gpu_flows_as_on_the_cpu_and_back() {
         "no tangential history came back from the GPU"
     );
 }
+
+/// What a scene builds on the GPU: its systems per set and the optional parts of its kernel.
+fn gpu_plan(file: &str, overrides: &[&str]) -> String {
+    let sim = Simulation::new(&on(scene(&config_file(file), overrides), Backend::Gpu))
+        .expect("the scene builds on the GPU");
+    let parts = sim.world.resource::<scree_gpu::GpuState>().parts();
+    format!("{}kernel parts: {:?}\n", sim.manifest(), parts.defines())
+}
+
+#[test]
+fn gpu_schedules_have_only_the_parts_their_scenes_need() {
+    if !adapter_present("GPU schedules") {
+        return;
+    }
+    // The drum: friction, rolling friction, walls.
+    insta::assert_snapshot!("gpu_quick_drum", gpu_plan("quick.toml", &[]));
+    // A frictionless pair without rolling friction: no history, no torques, no walls.
+    insta::assert_snapshot!(
+        "gpu_frictionless_pair",
+        gpu_plan(
+            "impact/base_pair.toml",
+            &["contact.sliding_friction=0", "contact.rolling_friction=0"],
+        )
+    );
+}

@@ -246,6 +246,9 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
+        /// Where every run steps: the CPU, the GPU, or a hardware GPU if there is one.
+        #[arg(long, value_enum, default_value_t = BackendArg::Cpu)]
+        backend: BackendArg,
     },
 }
 
@@ -416,6 +419,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             out,
             jobs,
             quiet,
+            backend,
         } => {
             let study = scree_sweep::Study::load(&study)?;
             let options = scree_sweep::SweepOptions {
@@ -424,6 +428,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 threads: threads.unwrap_or_else(rayon::current_num_threads),
                 progress: !quiet,
                 stop: stop_on_signals()?,
+                backend: backend.into(),
             };
             let outcome = scree_sweep::sweep(&study, &options)?;
             let failed = outcome

@@ -48,6 +48,8 @@ pub struct SweepOptions {
     pub progress: bool,
     /// Set to a signal's number (by a signal handler) to stop every run with a checkpoint.
     pub stop: Arc<AtomicUsize>,
+    /// Where every run steps (`--backend`).
+    pub backend: scree_config::Backend,
 }
 
 /// How a run of a case ended.
@@ -131,7 +133,10 @@ pub fn sweep(study: &Study, options: &SweepOptions) -> Result<SweepOutcome, Swee
         ));
     }
     let cases = study.cases();
-    let plans = plan(study, &cases, &options.out_dir)?;
+    let mut plans = plan(study, &cases, &options.out_dir)?;
+    for p in &mut plans {
+        p.config.flags.backend = options.backend;
+    }
     check_output_dir(&options.out_dir)?;
     let found: Vec<Found> = plans.iter().map(found).collect::<Result<_, _>>()?;
     let threads_per_run = (options.threads / options.jobs).max(1);
