@@ -17,6 +17,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::{AxialEnds, DrumScene};
 
+/// Most spheres a rough shell may glue (a hostile diameter is refused before placing any).
+const MAX_GLUED: Real = 5.0e7;
+
 /// What the shell's inner surface is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -116,6 +119,20 @@ impl Shell {
                     )?;
                 }
                 let rings = Rings::of(drum, d);
+                // Counted before any is placed: a hostile diameter must not exhaust memory.
+                let glued = (drum.length / rings.min_gap + 2.0) * rings.per_ring as Real;
+                if glued.is_nan() || glued > MAX_GLUED {
+                    return Err(ConfigError::Invalid {
+                        key: "scene.shell.sphere_diameter".into(),
+                        message: format!(
+                            "{} m gives about {} glued spheres, more than the {} allowed: glue \
+                             larger spheres (a few particle diameters is usual)",
+                            scree_core::format_number(d),
+                            scree_core::format_number(glued),
+                            scree_core::format_number(MAX_GLUED)
+                        ),
+                    });
+                }
                 if drum.axial == AxialEnds::Periodic && drum.length < 2.0 * rings.min_gap {
                     return Err(ConfigError::OutOfRange {
                         key: "scene.length".into(),
@@ -226,9 +243,12 @@ impl Rings {
         // The next ring is turned by half a step: the chord across half a step, then the axial
         // gap that makes the distance to that ring's nearest sites `spacing`.
         let half_chord = 2.0 * radius * (0.25 * step).sin();
+        // At least half a spacing: every second ring repeats the angles of the first, so two
+        // rings apart are a spacing apart (and a ring count stays bounded by length / (d/2)).
         let min_gap = (spacing * spacing - half_chord * half_chord)
             .max(0.0)
-            .sqrt();
+            .sqrt()
+            .max(0.5 * spacing);
         Self {
             radius,
             per_ring,
