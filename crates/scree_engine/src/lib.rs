@@ -165,21 +165,11 @@ impl Simulation {
                     spin_capped_rolling: parts.rolling,
                     pair_rolling_torque: false,
                 });
-                if walls.iter().any(|w| w.geometry_moves()) {
-                    schedule.add(StepSystems::Wall, advance_walls);
-                }
-                world.insert_resource(Walls { walls });
-                register_state::<Walls>(&mut world, "walls");
                 BackendReport::gpu(adapter)
             }
             None => {
                 scree_broadphase::install(&mut schedule, &mut world, broadphase);
                 let outputs = law.install(&mut schedule, &mut world);
-                if walls.iter().any(|w| w.geometry_moves()) {
-                    schedule.add(StepSystems::Wall, advance_walls);
-                }
-                world.insert_resource(Walls { walls });
-                register_state::<Walls>(&mut world, "walls");
                 if !glued.is_empty() {
                     // Before the drift: it gives the glued particles their wall's motion for the
                     // step.
@@ -197,6 +187,12 @@ impl Simulation {
                 BackendReport::cpu()
             }
         };
+        // After the backend's wall forces: the walls move once the step's forces are known.
+        if walls.iter().any(|w| w.geometry_moves()) {
+            schedule.add(StepSystems::Wall, advance_walls);
+        }
+        world.insert_resource(Walls { walls });
+        register_state::<Walls>(&mut world, "walls");
         schedule.add(StepSystems::Integrate, advance_clock);
         config
             .scene

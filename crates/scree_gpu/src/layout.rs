@@ -148,8 +148,7 @@ impl FixedFrame {
 
     /// The nearest fixed-point position to `x` (m).
     pub fn to_fixed(&self, x: DVec3) -> IVec3 {
-        let q = ((x - self.origin) / self.unit).round();
-        IVec3::new(q.x as i32, q.y as i32, q.z as i32)
+        self.split(x).0
     }
 
     /// `x` (m) as the nearest fixed-point position and the rest, in units (in [−½, ½]).

@@ -163,20 +163,47 @@ fn vec4_f32(v: Vec4) -> [f32; 4] {
     v.as_vec4().to_array()
 }
 
-/// The centres of `particles` in `frame`: whole units and the id (w), and the sub-unit rest.
-fn fixed_positions(frame: &FixedFrame, particles: &Particles) -> (Vec<[i32; 4]>, Vec<[f32; 4]>) {
-    particles
-        .position
-        .iter()
-        .zip(&particles.id)
-        .map(|(x, &id)| {
-            let (whole, fraction) = frame.split(x.truncate());
-            (
-                whole.extend(id as i32).to_array(),
-                fraction.as_vec3().extend(0.0).to_array(),
-            )
-        })
-        .unzip()
+/// The particle arrays as the GPU holds them, in the CPU's slot order.
+struct ParticleArrays {
+    /// Centres in whole fixed-point units, and the id (w).
+    positions: Vec<[i32; 4]>,
+    /// The sub-unit rest of each centre, units.
+    fractions: Vec<[f32; 4]>,
+    /// Velocity and 1/mass.
+    velocities: Vec<[f32; 4]>,
+    /// Angular velocity and 1/moment of inertia.
+    spins: Vec<[f32; 4]>,
+    /// Radii in fixed-point units.
+    radii: Vec<i32>,
+}
+
+impl ParticleArrays {
+    fn of(frame: &FixedFrame, particles: &Particles) -> Self {
+        let (positions, fractions) = particles
+            .position
+            .iter()
+            .zip(&particles.id)
+            .map(|(x, &id)| {
+                let (whole, fraction) = frame.split(x.truncate());
+                (
+                    whole.extend(id as i32).to_array(),
+                    fraction.as_vec3().extend(0.0).to_array(),
+                )
+            })
+            .unzip();
+        let f32s = |v: &[Vec4]| v.iter().map(|&x| vec4_f32(x)).collect();
+        Self {
+            positions,
+            fractions,
+            velocities: f32s(&particles.velocity),
+            spins: f32s(&particles.angular_velocity),
+            radii: particles
+                .position
+                .iter()
+                .map(|x| frame.to_units(x.w))
+                .collect(),
+        }
+    }
 }
 
 /// What a scene asks of the GPU backend.
@@ -235,10 +262,7 @@ impl GpuState {
             pad: [0; 2],
         };
         let gpu_device = &gpu.device;
-        let (positions, fractions) = fixed_positions(&frame, p);
-        let velocities: Vec<[f32; 4]> = p.velocity.iter().map(|&v| vec4_f32(v)).collect();
-        let spins: Vec<[f32; 4]> = p.angular_velocity.iter().map(|&v| vec4_f32(v)).collect();
-        let radii: Vec<i32> = p.position.iter().map(|x| frame.to_units(x.w)).collect();
+        let arrays = ParticleArrays::of(&frame, p);
         let empty_history: Vec<[u32; 4]> = vec![[0, 0, 0, u32::MAX]; n * HISTORY_SLOTS as usize];
         let mut materials = vec![MaterialBlock::from(&scene.law.pair)];
         materials.extend(scene.law.walls.iter().map(MaterialBlock::from));
@@ -254,11 +278,15 @@ impl GpuState {
                 contents: bytemuck::bytes_of(&params),
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             }),
-            pos: storage(gpu_device, "pos", bytemuck::cast_slice(&positions)),
-            pos_frac: storage(gpu_device, "pos_frac", bytemuck::cast_slice(&fractions)),
-            vel: storage(gpu_device, "vel", bytemuck::cast_slice(&velocities)),
-            omega: storage(gpu_device, "omega", bytemuck::cast_slice(&spins)),
-            radius: storage(gpu_device, "radius", bytemuck::cast_slice(&radii)),
+            pos: storage(gpu_device, "pos", bytemuck::cast_slice(&arrays.positions)),
+            pos_frac: storage(
+                gpu_device,
+                "pos_frac",
+                bytemuck::cast_slice(&arrays.fractions),
+            ),
+            vel: storage(gpu_device, "vel", bytemuck::cast_slice(&arrays.velocities)),
+            omega: storage(gpu_device, "omega", bytemuck::cast_slice(&arrays.spins)),
+            radius: storage(gpu_device, "radius", bytemuck::cast_slice(&arrays.radii)),
             force: zeroed(gpu_device, "force", n4),
             torque: zeroed(gpu_device, "torque", n4),
             history: [
@@ -387,25 +415,14 @@ impl GpuState {
         wall_history: &[[f32; 4]],
     ) {
         self.submit();
-        let frame = self.frame;
-        let (positions, fractions) = fixed_positions(&frame, particles);
-        let f32s = |v: &[Vec4]| v.iter().map(|&x| vec4_f32(x)).collect::<Vec<_>>();
-        let radii: Vec<i32> = particles
-            .position
-            .iter()
-            .map(|x| frame.to_units(x.w))
-            .collect();
+        let a = ParticleArrays::of(&self.frame, particles);
         let b = &self.buffers;
         let queue = &self.gpu.queue;
-        queue.write_buffer(&b.pos, 0, bytemuck::cast_slice(&positions));
-        queue.write_buffer(&b.pos_frac, 0, bytemuck::cast_slice(&fractions));
-        queue.write_buffer(&b.vel, 0, bytemuck::cast_slice(&f32s(&particles.velocity)));
-        queue.write_buffer(
-            &b.omega,
-            0,
-            bytemuck::cast_slice(&f32s(&particles.angular_velocity)),
-        );
-        queue.write_buffer(&b.radius, 0, bytemuck::cast_slice(&radii));
+        queue.write_buffer(&b.pos, 0, bytemuck::cast_slice(&a.positions));
+        queue.write_buffer(&b.pos_frac, 0, bytemuck::cast_slice(&a.fractions));
+        queue.write_buffer(&b.vel, 0, bytemuck::cast_slice(&a.velocities));
+        queue.write_buffer(&b.omega, 0, bytemuck::cast_slice(&a.spins));
+        queue.write_buffer(&b.radius, 0, bytemuck::cast_slice(&a.radii));
         queue.write_buffer(&b.history[self.parity], 0, bytemuck::cast_slice(history));
         if !wall_history.is_empty() {
             queue.write_buffer(&b.wall_history, 0, bytemuck::cast_slice(wall_history));
@@ -417,19 +434,15 @@ impl GpuState {
     pub fn download_history(&mut self) -> (Vec<[u32; 4]>, Vec<[f32; 4]>) {
         self.submit();
         let current = self.buffers.history[self.parity].clone();
-        let rows = self.read::<[u32; 4]>(&[&current]).remove(0);
+        let walls = self.buffers.wall_history.clone();
+        // One readback for both.
+        let mut words = self.read::<[u32; 4]>(&[&current, &walls]);
         let walls = if self.params.walls > 0 {
-            let walls = self.buffers.wall_history.clone();
-            self.read::<[f32; 4]>(&[&walls]).remove(0)
+            bytemuck::cast_vec(words.pop().expect("wall history"))
         } else {
             Vec::new()
         };
-        (rows, walls)
-    }
-
-    /// What the device is.
-    pub fn device(&self) -> &GpuDevice {
-        &self.gpu
+        (words.remove(0), walls)
     }
 
     /// The composed kernel's optional parts.
