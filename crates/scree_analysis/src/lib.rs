@@ -34,10 +34,10 @@ mod snapshot;
 mod surface;
 
 pub use error::AnalysisError;
-pub use field::{FieldCell, FieldGrid};
+pub use field::{FieldCell, FieldGrid, GAUSSIAN_CUTOFF_WIDTHS, Kernel};
 pub use metrics::{
-    DEFAULT_CHORD_FRACTION, DrumAnalysis, DrumMetrics, PASSIVE_DEPTH_OVER_LAYER, analyse,
-    analyse_full,
+    AnalysisSettings, DEFAULT_CHORD_FRACTION, DrumAnalysis, DrumMetrics, PASSIVE_DEPTH_OVER_LAYER,
+    PassivePoint, analyse, analyse_full,
 };
 pub use output::{
     FieldCsvCell, read_field_csv, write_field_csv, write_metrics_json, write_profile_csv,
@@ -53,4 +53,4 @@ pub use profile::{
     CentreLine, CentreLineProfile, FLUX_SUBSTEP, FluxBalance, ProfilePoint, flux_balance,
 };
 pub use snapshot::write_particles_vtp;
-pub use surface::{FreeSurface, SurfaceFit, fit_surface};
+pub use surface::{DEFAULT_SURFACE_THRESHOLD, FreeSurface, SurfaceFit, fit_surface};

@@ -1,15 +1,66 @@
 //! The summary metrics of a rolling drum and the one call that computes them.
 
+use glam::DVec2;
 use scree_core::Real;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::{
-    AnalysisError, CentreLine, CentreLineProfile, FieldGrid, FluxBalance, LagBin, SurfaceFit,
-    fit_surface, flux_balance, passive_rotation, solid_body_check,
+    AnalysisError, CentreLine, CentreLineProfile, DEFAULT_SURFACE_THRESHOLD, FieldGrid,
+    FluxBalance, FreeSurface, LagBin, SurfaceFit, flux_balance, passive_rotation, solid_body_check,
 };
 
-/// Chord fraction used by [`analyse`] for the free-surface fit: the central half.
+/// Default chord fraction of the free-surface fit: the central half.
 pub const DEFAULT_CHORD_FRACTION: Real = 0.5;
+
+/// The choices of the analysis of a time-averaged field (`[sampling]` keys of the same names;
+/// `docs/analysis.md` says what each changes).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AnalysisSettings {
+    /// Central fraction of the free surface's chord that the line is fitted to, in (0, 1].
+    pub chord_fraction: Real,
+    /// Solid fraction that counts as bed at the free surface, as a fraction of the median solid
+    /// fraction of the filled cells, > 0.
+    pub surface_threshold: Real,
+    /// Width of the band about the centre line, parallel to the surface, that each point of the
+    /// centre-line profile averages over, m (0: on the line).
+    pub profile_band: Real,
+}
+
+impl AnalysisSettings {
+    /// The defaults for particles of mean diameter `d` (m): the central half of the chord, half
+    /// the median solid fraction, a band of one diameter.
+    pub fn defaults_for(d: Real) -> Self {
+        Self {
+            chord_fraction: DEFAULT_CHORD_FRACTION,
+            surface_threshold: DEFAULT_SURFACE_THRESHOLD,
+            profile_band: d,
+        }
+    }
+
+    /// Detects and fits the free surface of `field` with these settings.
+    pub fn fit_surface(&self, field: &FieldGrid) -> Result<SurfaceFit, AnalysisError> {
+        let median = field
+            .median_filled_solid_fraction()
+            .filter(|m| *m > 0.0)
+            .ok_or(AnalysisError::NoFreeSurface {
+                threshold: Real::NAN,
+            })?;
+        FreeSurface::detect(field, Some(self.surface_threshold * median))?.fit(self.chord_fraction)
+    }
+}
+
+/// One point of the passive bed on the centre line, below the depth where the streamwise
+/// velocity changes sign.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PassivePoint {
+    /// Depth below the free surface, m.
+    pub depth_m: Real,
+    /// Distance from the drum axis, m.
+    pub radius_m: Real,
+    /// Streamwise velocity over that of rigid rotation with the drum, ω×r, at the point
+    /// (dimensionless; 1: turning with the drum).
+    pub u_over_omega_r: Real,
+}
 
 /// Cells deeper than this many flowing-layer thicknesses below the surface count as the
 /// passive bed in [`analyse`]'s solid-body check.
@@ -72,10 +123,13 @@ pub struct DrumAnalysis {
     pub flux: FluxBalance,
     /// The passive bed's u_θ/(ω r) against depth below the shell, one diameter per bin.
     pub passive_profile: Vec<LagBin>,
+    /// The passive bed's streamwise velocity over rigid rotation along the centre line, by
+    /// depth (points holding at least half the median filled-cell count).
+    pub centre_line_passive: Vec<PassivePoint>,
 }
 
-/// Analyses a time-averaged drum field: fits the free surface (central half of the chord),
-/// samples the centre line, measures the flowing layer and the flux balance, and checks solid
+/// Analyses a time-averaged drum field with `settings`: fits the free surface, samples the
+/// centre line, measures the flowing layer and the flux balance, and checks solid
 /// body rotation of the passive bed (cells more than [`PASSIVE_DEPTH_OVER_LAYER`] × max(layer thickness, diameter) below
 /// the surface, two cells inside the wall, at least half the median filled-cell count).
 ///
@@ -86,8 +140,9 @@ pub fn analyse(
     omega_z: Real,
     radius: Real,
     particle_diameter: Real,
+    settings: &AnalysisSettings,
 ) -> Result<DrumMetrics, AnalysisError> {
-    analyse_full(field, omega_z, radius, particle_diameter).map(|a| a.metrics)
+    analyse_full(field, omega_z, radius, particle_diameter, settings).map(|a| a.metrics)
 }
 
 /// [`analyse`], also returning the fit, centre line, profile and flux balance.
@@ -96,6 +151,7 @@ pub fn analyse_full(
     omega_z: Real,
     radius: Real,
     particle_diameter: Real,
+    settings: &AnalysisSettings,
 ) -> Result<DrumAnalysis, AnalysisError> {
     if !omega_z.is_finite() {
         return Err(AnalysisError::InvalidInput {
@@ -118,13 +174,26 @@ pub fn analyse_full(
     if field.snapshots() == 0 {
         return Err(AnalysisError::NoSnapshots);
     }
-    let fit = fit_surface(field, DEFAULT_CHORD_FRACTION)?;
+    let fit = settings.fit_surface(field)?;
     let line = CentreLine::from_fit(&fit);
-    let profile = line.profile(field);
+    let profile = line.profile(field, settings.profile_band);
     let thickness = profile.flowing_layer_thickness()?;
     let max_u = profile.max_surface_velocity()?;
     let flux = flux_balance(field, &line)?;
     let min_count = 0.5 * field.median_filled_count().unwrap_or(0.0);
+    let centre_line_passive = profile
+        .points
+        .iter()
+        .filter(|p| p.depth > flux.zero_velocity_depth && p.count >= min_count && p.count > 0.0)
+        .filter_map(|p| {
+            let rigid = omega_z * DVec2::new(-p.y, p.x).dot(line.downslope);
+            (rigid != 0.0).then(|| PassivePoint {
+                depth_m: p.depth,
+                radius_m: p.x.hypot(p.y),
+                u_over_omega_r: p.u_s / rigid,
+            })
+        })
+        .collect();
     let passive_depth = PASSIVE_DEPTH_OVER_LAYER * thickness.max(particle_diameter);
     let passive = solid_body_check(field, &fit, omega_z, radius, passive_depth, min_count);
     let rotation = passive_rotation(
@@ -162,5 +231,6 @@ pub fn analyse_full(
         profile,
         flux,
         passive_profile: rotation.map_or_else(Vec::new, |r| r.1),
+        centre_line_passive,
     })
 }

@@ -22,8 +22,8 @@ pub struct CentreLine {
     pub downslope: DVec2,
 }
 
-/// One sample of the field on the centre line (bilinear between the four nearest cell centres;
-/// velocities are count-weighted).
+/// One sample of the field on the centre line (bilinear between the four nearest cell centres,
+/// averaged across the profile band; velocities are count-weighted).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ProfilePoint {
     /// Depth below the free surface along the line, m: 0 at the surface, positive into the bed,
@@ -95,15 +95,38 @@ impl CentreLine {
         -self.surface_point.dot(self.into_bed)
     }
 
-    /// Samples `field` along the line, one cell size apart, wherever the line runs over the grid.
-    pub fn profile(&self, field: &FieldGrid) -> CentreLineProfile {
-        self.profile_with_step(field, field.cell_size())
+    /// Samples `field` along the line, one cell size apart, wherever the line runs over the grid,
+    /// each sample averaged across a band of width `band` (m, ≥ 0; 0: on the line) centred on
+    /// the line, parallel to the surface.
+    pub fn profile(&self, field: &FieldGrid, band: Real) -> CentreLineProfile {
+        self.profile_in_band(field, field.cell_size(), band)
     }
 
-    /// Samples `field` along the line every `step` (m, > 0; one sample at depth 0), wherever the
-    /// line runs over the grid. Panics unless `step` is positive.
+    /// Samples `field` on the line itself every `step` (m, > 0; one sample at depth 0),
+    /// wherever the line runs over the grid. Panics unless `step` is positive.
     pub fn profile_with_step(&self, field: &FieldGrid, step: Real) -> CentreLineProfile {
+        self.profile_in_band(field, step, 0.0)
+    }
+
+    /// Samples `field` along the line every `step` (m, > 0), each sample the mean of bilinear
+    /// samples half a cell apart across a band of width `band` (m, ≥ 0) parallel to the surface.
+    /// Panics unless `step` is positive and `band` is not negative.
+    pub fn profile_in_band(&self, field: &FieldGrid, step: Real, band: Real) -> CentreLineProfile {
         assert!(step > 0.0, "profile step must be positive (m), got {step}");
+        assert!(
+            band >= 0.0,
+            "profile band must not be negative (m), got {band}"
+        );
+        let across = (band / (0.5 * field.cell_size())).ceil() as usize + 1;
+        let offsets: Vec<Real> = (0..across)
+            .map(|k| {
+                if across == 1 {
+                    0.0
+                } else {
+                    band * (k as Real / (across - 1) as Real - 0.5)
+                }
+            })
+            .collect();
         // Half-diagonal of the grid, m: the line leaves the grid within it of the centre.
         let reach =
             field.cells_per_side() as Real * field.cell_size() * 0.5 * std::f64::consts::SQRT_2;
@@ -115,7 +138,7 @@ impl CentreLine {
             .map(|k| {
                 let depth = k as Real * step;
                 let p = self.point_at_depth(depth);
-                let s = field.sample(p);
+                let s = field.sample_mean(offsets.iter().map(|&t| p + t * self.downslope));
                 let vel = s.velocity();
                 ProfilePoint {
                     depth,

@@ -43,8 +43,8 @@ pub struct SurfaceFit {
 
 impl FreeSurface {
     /// Detects the surface of `field`. `threshold` is the solid fraction (dimensionless) that
-    /// counts as bed; `None` takes half of the median solid fraction of the cells holding any
-    /// particle. Errors when no column reaches the threshold inside the drum.
+    /// counts as bed; `None` takes [`DEFAULT_SURFACE_THRESHOLD`] of the median solid fraction of
+    /// the cells holding any particle. Errors when no column reaches the threshold inside the drum.
     pub fn detect(field: &FieldGrid, threshold: Option<Real>) -> Result<Self, AnalysisError> {
         if field.snapshots() == 0 {
             return Err(AnalysisError::NoSnapshots);
@@ -58,7 +58,7 @@ impl FreeSurface {
             }
             Some(t) => t,
             None => match field.median_filled_solid_fraction() {
-                Some(m) if m > 0.0 => 0.5 * m,
+                Some(m) if m > 0.0 => DEFAULT_SURFACE_THRESHOLD * m,
                 _ => {
                     return Err(AnalysisError::NoFreeSurface {
                         threshold: Real::NAN,
@@ -147,6 +147,9 @@ impl FreeSurface {
         })
     }
 }
+
+/// Default free-surface threshold: half the median solid fraction of the filled cells.
+pub const DEFAULT_SURFACE_THRESHOLD: Real = 0.5;
 
 /// Detects the free surface of `field` with the default threshold (half the median solid
 /// fraction of filled cells) and fits a line to the central `chord_fraction` of its chord

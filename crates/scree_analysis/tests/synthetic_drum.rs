@@ -5,9 +5,9 @@ use std::collections::HashSet;
 use std::path::PathBuf;
 
 use scree_analysis::{
-    AnalysisError, CentreLine, FieldGrid, analyse, analyse_full, fit_surface, flux_balance,
-    plot_field_png, plot_profile_png, read_field_csv, write_field_csv, write_metrics_json,
-    write_profile_csv,
+    AnalysisError, AnalysisSettings, CentreLine, FieldGrid, Kernel, analyse, analyse_full,
+    fit_surface, flux_balance, plot_field_png, plot_profile_png, read_field_csv, write_field_csv,
+    write_metrics_json, write_profile_csv,
 };
 use scree_core::{PI, ParticleInit, Particles, Real, Vec3};
 
@@ -19,6 +19,11 @@ const SLAB: (Real, Real) = (-0.00025, 0.00025); // analysed z slab, m
 /// Lattice points lie within this radius, m; the N ≈ π·R_BED²/SPACING² points stand for a disc
 /// of this radius (Gauss circle problem), so it is the bed's edge in the flux balance.
 const R_BED: Real = R - 0.5 * SPACING;
+
+/// The default analysis settings for the lattice's spheres.
+fn settings() -> AnalysisSettings {
+    AnalysisSettings::defaults_for(2.0 * RP)
+}
 
 /// Solid fraction of the lattice: one sphere per spacing² × slab length.
 fn lattice_phi() -> Real {
@@ -132,7 +137,7 @@ fn rolling_bed_metrics_match_construction() {
     for omega in [2.0, -2.0] {
         let bed = standard(omega);
         let field = bed.field();
-        let a = analyse_full(&field, omega, R, 2.0 * RP).unwrap();
+        let a = analyse_full(&field, omega, R, 2.0 * RP, &settings()).unwrap();
         let m = a.metrics;
         let angle = bed.slope.abs().atan().to_degrees();
         assert!(
@@ -296,7 +301,7 @@ fn outputs_are_written() {
     let particles = bed.particles(1.0);
     let mut field = FieldGrid::new(R, CELL);
     field.accumulate(&particles, SLAB);
-    let a = analyse_full(&field, omega, R, 2.0 * RP).unwrap();
+    let a = analyse_full(&field, omega, R, 2.0 * RP, &settings()).unwrap();
     let dir = out_dir("outputs_are_written");
 
     // Field CSV: one row per occupied cell, counted here from the particle centres.
@@ -425,17 +430,17 @@ fn slab_and_grid_limits_are_respected() {
 #[test]
 fn empty_field_says_no_free_surface() {
     let mut f = FieldGrid::new(R, CELL);
-    let e = analyse(&f, 2.0, R, 0.001).unwrap_err();
+    let e = analyse(&f, 2.0, R, 0.001, &settings()).unwrap_err();
     assert_eq!(e, AnalysisError::NoSnapshots);
     f.accumulate(&Particles::default(), SLAB);
-    let e = analyse(&f, 2.0, R, 0.001).unwrap_err();
+    let e = analyse(&f, 2.0, R, 0.001, &settings()).unwrap_err();
     assert!(matches!(e, AnalysisError::NoFreeSurface { .. }));
     assert!(
         e.to_string()
             .starts_with("no free surface found: the bed is empty or the grid has no filled cells"),
         "{e}"
     );
-    let e = analyse(&standard(2.0).field(), 2.0, -1.0, 0.001).unwrap_err();
+    let e = analyse(&standard(2.0).field(), 2.0, -1.0, 0.001, &settings()).unwrap_err();
     assert!(matches!(e, AnalysisError::InvalidInput { .. }), "{e}");
 }
 
@@ -444,6 +449,113 @@ fn bed_at_rest_has_no_flowing_layer() {
     let mut bed = standard(2.0);
     bed.omega = 0.0;
     bed.u0 = 0.0;
-    let e = analyse(&bed.field(), 2.0, R, 0.001).unwrap_err();
+    let e = analyse(&bed.field(), 2.0, R, 0.001, &settings()).unwrap_err();
     assert!(matches!(e, AnalysisError::NoFlowingLayer { .. }), "{e}");
+}
+
+/// Spheres of radius `r` (m) on a square lattice of `spacing` (m) filling the disc of radius
+/// `extent` (m), all in the z slab, moving at `velocity` (m/s).
+fn square_lattice(spacing: Real, r: Real, extent: Real, velocity: Vec3) -> Particles {
+    let mut p = Particles::default();
+    let n = (extent / spacing).ceil() as i64;
+    for i in -n..=n {
+        for j in -n..=n {
+            let (x, y) = ((i as Real + 0.31) * spacing, (j as Real + 0.17) * spacing);
+            if x.hypot(y) < extent {
+                p.push(ParticleInit {
+                    position: Vec3::new(x, y, 0.0),
+                    velocity: velocity + Vec3::new(0.0, x, 0.0),
+                    angular_velocity: Vec3::ZERO,
+                    radius: r,
+                    density: 2500.0,
+                });
+            }
+        }
+    }
+    p
+}
+
+/// Coarse-graining puts every sphere's volume and momentum on the grid, and nothing else: the
+/// grid's total solid volume is the spheres' volume, its total volume flux their Σ V·u, to
+/// round-off, spheres at the grid's edge included.
+#[test]
+fn gaussian_coarse_graining_conserves_mass_and_momentum() {
+    let (r, spacing): (Real, Real) = (0.0015, 0.0031);
+    let grid_radius = 0.05;
+    // The disc reaches past the grid's edge, where the kernel is cut by the grid.
+    let p = square_lattice(spacing, r, grid_radius, Vec3::new(0.2, -0.1, 0.0));
+    let mut field = FieldGrid::with_kernel(grid_radius, 0.003, Kernel::Gaussian { width: r });
+    let slab = (-0.01, 0.01);
+    field.accumulate(&p, slab);
+    let cell_volume = field.cell_size().powi(2) * (slab.1 - slab.0);
+    let (mut volume, mut flux) = (0.0, [0.0, 0.0]);
+    for c in field.cells() {
+        volume += c.solid_fraction * cell_volume;
+        flux[0] += c.flux_x * cell_volume;
+        flux[1] += c.flux_y * cell_volume;
+    }
+    // Spheres whose centre is on the grid (the grid reaches past grid_radius to whole cells).
+    let half = 0.5 * field.cells_per_side() as Real * field.cell_size();
+    let on_grid: Vec<usize> = (0..p.len())
+        .filter(|&i| p.position[i].x.abs() < half && p.position[i].y.abs() < half)
+        .collect();
+    let v = 4.0 / 3.0 * PI * r.powi(3);
+    let expected = on_grid.len() as Real * v;
+    let expected_flux = on_grid.iter().fold([0.0, 0.0], |a, &i| {
+        [a[0] + v * p.velocity[i].x, a[1] + v * p.velocity[i].y]
+    });
+    assert!(
+        ((volume - expected) / expected).abs() < 1e-12,
+        "{volume} vs {expected}"
+    );
+    for k in 0..2 {
+        let scale = expected_flux[0].abs().max(expected_flux[1].abs());
+        assert!(
+            (flux[k] - expected_flux[k]).abs() < 1e-12 * scale,
+            "flux {k}: {} vs {}",
+            flux[k],
+            expected_flux[k]
+        );
+    }
+}
+
+/// On a lattice whose spacing is not a whole number of cells, binning gives a solid fraction
+/// that jumps from cell to cell by whole spheres; a Gaussian of width 0.77 spacings gives the
+/// lattice's own solid fraction everywhere inside. The lattice sum of a whole Gaussian is flat
+/// to 2·exp(−2π²σ²/s²) ≈ 2e-5 (Poisson summation); the cut-off at 3 widths adds a ripple of at
+/// most the kernel's edge value times the spacing, g(3σ)·s = 0.0044 × 1.3 = 0.6 % per axis, so
+/// the test allows 0.5 % (measured 0.14 %).
+#[test]
+fn gaussian_coarse_graining_recovers_the_solid_fraction_that_binning_quantises() {
+    let (r, spacing, cell): (Real, Real, Real) = (0.0005, 0.0013, 0.001);
+    let slab = (-0.001, 0.001);
+    let phi = 4.0 / 3.0 * PI * r.powi(3) / (spacing * spacing * (slab.1 - slab.0));
+    let p = square_lattice(spacing, r, 0.04, Vec3::ZERO);
+    let inner = |c: &scree_analysis::FieldCell| c.x.hypot(c.y) < 0.03;
+    let mut binned = FieldGrid::new(0.05, cell);
+    binned.accumulate(&p, slab);
+    let bins: Vec<Real> = binned
+        .cells()
+        .filter(inner)
+        .map(|c| c.solid_fraction)
+        .collect();
+    let worst_bin = bins
+        .iter()
+        .map(|x| (x / phi - 1.0).abs())
+        .fold(0.0, Real::max);
+    assert!(
+        worst_bin > 0.5,
+        "binning should quantise: worst {worst_bin}"
+    );
+    let mut smooth = FieldGrid::with_kernel(0.05, cell, Kernel::Gaussian { width: 0.001 });
+    smooth.accumulate(&p, slab);
+    for c in smooth.cells().filter(inner) {
+        assert!(
+            (c.solid_fraction / phi - 1.0).abs() < 5e-3,
+            "cell ({}, {}): {} vs {phi}",
+            c.x,
+            c.y,
+            c.solid_fraction
+        );
+    }
 }

@@ -121,7 +121,8 @@ impl RunConfig {
     }
 }
 
-/// `[sampling]`: the grid of the time-averaged cross-section fields.
+/// `[sampling]`: the grid of the time-averaged cross-section fields and the choices of their
+/// analysis (`docs/analysis.md`).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SamplingConfig {
@@ -132,10 +133,48 @@ pub struct SamplingConfig {
     /// diameter when absent. Periodic ends average over the whole period.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub end_margin: Option<Real>,
+    /// How a particle spreads over the cells: `"gaussian"` (coarse-graining, the default) or
+    /// `"bin"` (the cell of its centre).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kernel: Option<SamplingKernel>,
+    /// Standard deviation of the Gaussian kernel, m; half the mean particle diameter when absent
+    /// (cut off at three).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kernel_width: Option<Real>,
+    /// Central fraction of the free surface's chord the surface line is fitted to, in (0, 1];
+    /// 0.5 when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub chord_fraction: Option<Real>,
+    /// Solid fraction that counts as bed at the free surface, as a fraction of the median solid
+    /// fraction of the filled cells, in (0, 1); 0.5 when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub surface_threshold: Option<Real>,
+    /// Width of the band about the centre line that the velocity profile averages across, m;
+    /// one mean particle diameter when absent (0: on the line).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub profile_band: Option<Real>,
+    /// Sub-windows of the sampling window whose metrics give the standard errors, at least 2;
+    /// 4 when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub blocks: Option<u32>,
 }
 
+/// `sampling.kernel`: how a particle spreads over the cells of the field grid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SamplingKernel {
+    /// Coarse-graining with a Gaussian of standard deviation `sampling.kernel_width`.
+    #[default]
+    Gaussian,
+    /// The whole particle in the cell of its centre.
+    Bin,
+}
+
+/// Default of `sampling.blocks`.
+pub const DEFAULT_SAMPLING_BLOCKS: u32 = 4;
+
 impl SamplingConfig {
-    /// Checks the grid settings.
+    /// Checks the grid and analysis settings.
     pub fn validate(&self) -> ConfigResult<()> {
         if let Some(c) = self.cell_size {
             ConfigError::check_positive("sampling.cell_size", c, "m")?;
@@ -143,7 +182,45 @@ impl SamplingConfig {
         if let Some(m) = self.end_margin {
             ConfigError::check_non_negative("sampling.end_margin", m, "m")?;
         }
+        if let Some(w) = self.kernel_width {
+            ConfigError::check_positive("sampling.kernel_width", w, "m")?;
+        }
+        if let Some(f) = self.chord_fraction {
+            ConfigError::check_range(
+                "sampling.chord_fraction",
+                f,
+                Some((0.0, true)),
+                Some((1.0, false)),
+                "dimensionless",
+            )?;
+        }
+        if let Some(t) = self.surface_threshold {
+            ConfigError::check_range(
+                "sampling.surface_threshold",
+                t,
+                Some((0.0, true)),
+                Some((1.0, true)),
+                "dimensionless",
+            )?;
+        }
+        if let Some(b) = self.profile_band {
+            ConfigError::check_non_negative("sampling.profile_band", b, "m")?;
+        }
+        if let Some(b) = self.blocks {
+            ConfigError::check_range(
+                "sampling.blocks",
+                b as Real,
+                Some((2.0, false)),
+                Some((100.0, false)),
+                "sub-windows",
+            )?;
+        }
         Ok(())
+    }
+
+    /// Sub-windows of the sampling window (`blocks`, default [`DEFAULT_SAMPLING_BLOCKS`]).
+    pub fn block_count(&self) -> usize {
+        self.blocks.unwrap_or(DEFAULT_SAMPLING_BLOCKS) as usize
     }
 }
 

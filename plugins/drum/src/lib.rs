@@ -396,6 +396,7 @@ impl Scene for DrumScene {
         world: &mut World,
     ) {
         world.insert_resource(run::DrumSampler::new(self, config));
+        world.insert_resource(run::DrumAnalysisSettings::of(config));
         world.insert_resource(run::DrumProgress::default());
         scree_core::register_state::<run::DrumSampler>(world, "drum.sampler");
         scree_core::register_state_check(world, "drum.sampler", |w| {

@@ -19,7 +19,7 @@ use std::time::Instant;
 
 use bevy_ecs::prelude::*;
 use indicatif::{ProgressBar, ProgressStyle};
-use scree_analysis::{DrumAnalysis, FieldGrid, LagBin, analyse_full, fit_surface};
+use scree_analysis::{AnalysisSettings, DrumAnalysis, FieldGrid, Kernel, LagBin, analyse_full};
 use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
 use scree_core::{Particles, Real, SimClock, Vec3, format_number, format_vector};
@@ -43,11 +43,20 @@ pub struct FlowSample {
     pub angle_deg: Option<Real>,
 }
 
-/// The sample set's state: the flow-state series and the time-averaged field.
+/// The sample set's state: the flow-state series and the time-averaged field, whole and in the
+/// sub-windows (blocks) that give the metrics' standard errors.
 #[derive(Resource, Debug, Clone, Serialize, Deserialize)]
 pub struct DrumSampler {
     /// Time-averaged cross-section field (filled during the sampling window only).
     pub field: FieldGrid,
+    /// The same field over consecutive sub-windows of the sampling window, of equal duration;
+    /// empty in states saved before blocks were kept.
+    #[serde(default)]
+    pub blocks: Vec<FieldGrid>,
+    /// When the sampling window opened and how long each of its blocks lasts, s (None before it
+    /// opens).
+    #[serde(default)]
+    pub block_timing: Option<(Real, Real)>,
     /// Axial slab that is averaged.
     pub slab: AxialSlab,
     /// Whether snapshots go into `field`.
@@ -104,9 +113,9 @@ impl WallLayer {
 }
 
 impl DrumSampler {
-    /// An empty sampler for `drum`: grid cell `sampling.cell_size` (default one mean diameter);
-    /// axial slab leaving out `sampling.end_margin` next to each end plate (default one mean
-    /// diameter), or the whole period with periodic ends.
+    /// An empty sampler for `drum`: grid cell `sampling.cell_size` (default one mean diameter),
+    /// the kernel of `sampling.kernel`; axial slab leaving out `sampling.end_margin` next to each
+    /// end plate (default one mean diameter), or the whole period with periodic ends.
     pub fn new(drum: &DrumScene, config: &SceneConfig) -> Self {
         let d = config.particles.mean_diameter();
         let cell = config.sampling.cell_size.unwrap_or(d);
@@ -125,7 +134,9 @@ impl DrumSampler {
             },
         };
         Self {
-            field: FieldGrid::new(drum.radius(), cell),
+            field: FieldGrid::with_kernel(drum.radius(), cell, sampling_kernel(config)),
+            blocks: Vec::new(),
+            block_timing: None,
             slab,
             averaging: false,
             series: Vec::new(),
@@ -157,112 +168,202 @@ impl AxialSlab {
     }
 }
 
+impl DrumSampler {
+    /// Opens the sampling window at simulated time `start` (s), `duration` long (s), split into
+    /// `blocks` sub-windows of equal duration.
+    pub fn open_window(&mut self, start: Real, duration: Real, blocks: usize) {
+        self.averaging = true;
+        let blocks = blocks.max(1);
+        self.blocks = (0..blocks).map(|_| self.field.empty_like()).collect();
+        self.block_timing = Some((start, duration / blocks as Real));
+    }
+
+    /// Records one snapshot of `particles` at simulated time `time` (s), the drum turning at
+    /// `omega_z` (rad/s about +z): the kinetic energy and the instantaneous surface angle, and in
+    /// the sampling window the field, its current block and the wall layer. The run's sample
+    /// system and `scree analyse` of saved snapshots both come through here.
+    pub fn record(
+        &mut self,
+        particles: &Particles,
+        time: Real,
+        omega_z: Real,
+        settings: &AnalysisSettings,
+    ) {
+        let mut snapshot = self.field.empty_like();
+        let slab = self.slab;
+        slab.add(&mut snapshot, particles);
+        let angle_deg = settings
+            .fit_surface(&snapshot)
+            .ok()
+            .map(|f| f.dynamic_angle_of_repose_deg);
+        self.series.push(FlowSample {
+            time,
+            kinetic_energy: particles.kinetic_energy(),
+            angle_deg,
+        });
+        if self.averaging {
+            if let Some((start, length)) = self.block_timing {
+                // A snapshot on a block boundary closes the block before it.
+                let k = ((time - start) / length).ceil() as usize;
+                let last = self.blocks.len().saturating_sub(1);
+                if let Some(grid) = self.blocks.get_mut(k.saturating_sub(1).min(last)) {
+                    grid.merge(&snapshot);
+                }
+            }
+            self.field.merge(&snapshot);
+            self.wall_layer.add(particles, slab, omega_z);
+        }
+    }
+}
+
+/// The kernel of `sampling.kernel` and `sampling.kernel_width` (default: a Gaussian of half the
+/// mean particle diameter).
+pub fn sampling_kernel(config: &SceneConfig) -> Kernel {
+    let d = config.particles.mean_diameter();
+    match config.sampling.kernel.unwrap_or_default() {
+        scree_config::SamplingKernel::Bin => Kernel::Bin,
+        scree_config::SamplingKernel::Gaussian => Kernel::Gaussian {
+            width: config.sampling.kernel_width.unwrap_or(0.5 * d),
+        },
+    }
+}
+
+/// The analysis choices of `[sampling]`, defaults filled in.
+#[derive(Resource, Debug, Clone, Copy, PartialEq)]
+pub struct DrumAnalysisSettings(pub AnalysisSettings);
+
+impl DrumAnalysisSettings {
+    /// The settings of `config`'s `[sampling]` table.
+    pub fn of(config: &SceneConfig) -> Self {
+        let s = &config.sampling;
+        let defaults = AnalysisSettings::defaults_for(config.particles.mean_diameter());
+        Self(AnalysisSettings {
+            chord_fraction: s.chord_fraction.unwrap_or(defaults.chord_fraction),
+            surface_threshold: s.surface_threshold.unwrap_or(defaults.surface_threshold),
+            profile_band: s.profile_band.unwrap_or(defaults.profile_band),
+        })
+    }
+}
+
 /// Sample system: records the flow state and, in the sampling window, accumulates the field.
 pub fn sample_drum(
     particles: Res<Particles>,
     clock: Res<SimClock>,
     walls: Res<scree_walls::Walls>,
+    settings: Res<DrumAnalysisSettings>,
     mut sampler: ResMut<DrumSampler>,
 ) {
-    let mut snapshot = FieldGrid::new(sampler.field.radius(), sampler.field.cell_size());
-    let slab = sampler.slab;
-    slab.add(&mut snapshot, &particles);
-    let angle_deg = fit_surface(&snapshot, scree_analysis::DEFAULT_CHORD_FRACTION)
-        .ok()
-        .map(|f| f.dynamic_angle_of_repose_deg);
-    sampler.series.push(FlowSample {
-        time: clock.time,
-        kinetic_energy: particles.kinetic_energy(),
-        angle_deg,
-    });
-    if sampler.averaging {
-        slab.add(&mut sampler.field, &particles);
-        // The shell is the drum's first wall.
-        let omega_z = walls.walls[0].motion.angular_velocity.z;
-        sampler.wall_layer.add(&particles, slab, omega_z);
-    }
+    // The shell is the drum's first wall.
+    let omega_z = walls.walls[0].motion.angular_velocity.z;
+    sampler.record(&particles, clock.time, omega_z, &settings.0);
 }
 
-/// The stationarity check of the sampling window against the revolution before it.
+/// The stationarity check: the last revolution of the run against the revolution before it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SteadyState {
-    /// True when every criterion holds.
+    /// True when both criteria hold.
     pub steady: bool,
-    /// Mean kinetic energy over the sampling window, J.
+    /// Mean kinetic energy over the last revolution, J.
     pub kinetic_energy_j: Real,
-    /// Mean kinetic energy over the revolution before the window, J.
+    /// Mean kinetic energy over the revolution before it, J.
     pub kinetic_energy_before_j: Real,
-    /// Relative change of the two, dimensionless (criterion: < 0.1).
+    /// Relative change of the two, dimensionless (criterion: < [`STEADY_KE_TOLERANCE`]).
     pub kinetic_energy_rel_change: Real,
-    /// Mean instantaneous surface angle over the window, degrees.
+    /// Mean instantaneous surface angle over the last revolution, degrees.
     pub angle_deg: Real,
-    /// Mean instantaneous surface angle over the revolution before, degrees.
+    /// Mean instantaneous surface angle over the revolution before it, degrees.
     pub angle_before_deg: Real,
-    /// Change between the two, degrees (criterion: < 2).
+    /// Change between the two, degrees (criterion: < [`STEADY_ANGLE_TOLERANCE_DEG`]).
     pub angle_change_deg: Real,
-    /// Drift of the angle over the window from a linear fit, degrees (criterion: < 2).
-    pub angle_drift_deg: Real,
 }
 
-/// Largest relative kinetic-energy change of a steady flow.
-pub const STEADY_KE_TOLERANCE: Real = 0.1;
-/// Largest surface-angle change or drift of a steady flow, degrees.
-pub const STEADY_ANGLE_TOLERANCE_DEG: Real = 2.0;
+/// Largest relative change of the mean kinetic energy between two consecutive revolutions of a
+/// steady flow.
+pub const STEADY_KE_TOLERANCE: Real = 0.02;
+/// Largest change of the mean surface angle between two consecutive revolutions of a steady
+/// flow, degrees.
+pub const STEADY_ANGLE_TOLERANCE_DEG: Real = 0.5;
 
 fn mean(values: impl Iterator<Item = Real>) -> Real {
     let (s, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
     if n == 0 { Real::NAN } else { s / n as Real }
 }
 
-/// Least-squares slope of (t, y), per unit t.
-fn trend(points: &[(Real, Real)]) -> Real {
-    let n = points.len() as Real;
-    let (mt, my) = (
-        mean(points.iter().map(|p| p.0)),
-        mean(points.iter().map(|p| p.1)),
-    );
-    let (num, den) = points.iter().fold((0.0, 0.0), |(a, b), (t, y)| {
-        (a + (t - mt) * (y - my), b + (t - mt).powi(2))
-    });
-    if n < 2.0 || den == 0.0 {
-        0.0
-    } else {
-        num / den
-    }
-}
-
 impl SteadyState {
-    /// Compares the window [window_start, end] with the revolution before it.
-    pub fn assess(series: &[FlowSample], window_start: Real, period: Real) -> Self {
-        // The sample taken on the last step before the window belongs to the revolution before.
-        let window: Vec<_> = series.iter().filter(|s| s.time > window_start).collect();
+    /// Compares the revolution (of `period`, s) that ends at `end` (s) with the one before it.
+    pub fn assess(series: &[FlowSample], end: Real, period: Real) -> Self {
+        // A sample at a revolution's boundary belongs to the revolution it closes.
+        let last: Vec<_> = series.iter().filter(|s| s.time > end - period).collect();
         let before: Vec<_> = series
             .iter()
-            .filter(|s| s.time < window_start && s.time >= window_start - period)
+            .filter(|s| s.time <= end - period && s.time > end - 2.0 * period)
             .collect();
-        let ke = mean(window.iter().map(|s| s.kinetic_energy));
+        let ke = mean(last.iter().map(|s| s.kinetic_energy));
         let ke_before = mean(before.iter().map(|s| s.kinetic_energy));
-        let angle = mean(window.iter().filter_map(|s| s.angle_deg));
+        let angle = mean(last.iter().filter_map(|s| s.angle_deg));
         let angle_before = mean(before.iter().filter_map(|s| s.angle_deg));
-        let angles: Vec<(Real, Real)> = window
-            .iter()
-            .filter_map(|s| s.angle_deg.map(|a| (s.time, a)))
-            .collect();
-        let span = angles.last().map_or(0.0, |l| l.0) - angles.first().map_or(0.0, |f| f.0);
-        let drift = (trend(&angles) * span).abs();
         let ke_change = ((ke - ke_before) / ke_before).abs();
         let angle_change = (angle - angle_before).abs();
         Self {
-            steady: ke_change < STEADY_KE_TOLERANCE
-                && angle_change < STEADY_ANGLE_TOLERANCE_DEG
-                && drift < STEADY_ANGLE_TOLERANCE_DEG,
+            steady: ke_change < STEADY_KE_TOLERANCE && angle_change < STEADY_ANGLE_TOLERANCE_DEG,
             kinetic_energy_j: ke,
             kinetic_energy_before_j: ke_before,
             kinetic_energy_rel_change: ke_change,
             angle_deg: angle,
             angle_before_deg: angle_before,
             angle_change_deg: angle_change,
-            angle_drift_deg: drift,
+        }
+    }
+}
+
+/// Standard errors of the summary's metrics by block averaging: the window's sub-windows
+/// analysed one by one, the sample standard deviation of their metrics over √(blocks).
+/// Consecutive blocks of one run are correlated, so these understate the seed-to-seed spread.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct BlockErrors {
+    /// Sub-windows of the sampling window.
+    pub blocks: usize,
+    /// Sub-windows whose field could be analysed (the errors need at least two).
+    pub analysed: usize,
+    /// Standard error of the dynamic angle of repose, degrees.
+    pub angle_deg: Option<Real>,
+    /// Standard error of the flowing-layer thickness, mean diameters.
+    pub thickness_d: Option<Real>,
+    /// Standard error of the surface velocity, in ωR.
+    pub surface_velocity_wr: Option<Real>,
+}
+
+impl BlockErrors {
+    /// Analyses each of `blocks` with `settings` (drum `omega_z` rad/s, `radius` m, mean
+    /// diameter `d` m).
+    pub fn of(
+        blocks: &[FieldGrid],
+        omega_z: Real,
+        radius: Real,
+        d: Real,
+        settings: &AnalysisSettings,
+    ) -> Self {
+        let metrics: Vec<_> = blocks
+            .iter()
+            .filter(|b| b.snapshots() > 0)
+            .filter_map(|b| scree_analysis::analyse(b, omega_z, radius, d, settings).ok())
+            .collect();
+        let n = metrics.len();
+        let error = |f: &dyn Fn(&scree_analysis::DrumMetrics) -> Real| {
+            (n >= 2).then(|| {
+                let m = mean(metrics.iter().map(f));
+                let var =
+                    metrics.iter().map(|x| (f(x) - m).powi(2)).sum::<Real>() / (n - 1) as Real;
+                (var / n as Real).sqrt()
+            })
+        };
+        let wall_speed = omega_z.abs() * radius;
+        Self {
+            blocks: blocks.len(),
+            analysed: n,
+            angle_deg: error(&|m| m.dynamic_angle_of_repose_deg),
+            thickness_d: error(&|m| m.flowing_layer_thickness_diameters),
+            surface_velocity_wr: error(&|m| m.max_surface_velocity_m_s / wall_speed),
         }
     }
 }
@@ -313,8 +414,16 @@ pub struct DrumSummary {
     pub backend: BackendReport,
     /// Worker threads of the CPU.
     pub threads: usize,
-    /// Stationarity of the sampling window.
+    /// Stationarity: the last revolution against the one before.
     pub steady_state: SteadyState,
+    /// Standard errors of the angle, thickness and surface velocity from the sampling window's
+    /// sub-windows (absent in summaries written before they were kept).
+    #[serde(default)]
+    pub standard_errors: BlockErrors,
+    /// The passive bed's streamwise velocity over rigid rotation, u/(ωr), against depth along
+    /// the centre line.
+    #[serde(default)]
+    pub centre_line_passive: Vec<scree_analysis::PassivePoint>,
     /// Bulk solid fraction of the settled bed before rotation (median over filled cells).
     pub settled_solid_fraction: Real,
     /// Bulk volume of the settled bed as a fraction of the drum volume.
@@ -646,7 +755,12 @@ impl<'a> DrumRun<'a> {
             DrumPhase::Approach => {
                 let t = self.sim.clock().time;
                 self.progress_mut().window_start = Some(t);
-                self.sim.world.resource_mut::<DrumSampler>().averaging = true;
+                let duration = self.config.run.sample_revolutions * self.drum.period();
+                let blocks = self.config.sampling.block_count();
+                self.sim
+                    .world
+                    .resource_mut::<DrumSampler>()
+                    .open_window(t, duration, blocks);
             }
             DrumPhase::Sampling | DrumPhase::Done => {}
         }
@@ -713,7 +827,7 @@ impl<'a> DrumRun<'a> {
     /// level it occupies.
     fn settled_bed(&self) -> SettledBed {
         let sampler = self.sim.world.resource::<DrumSampler>();
-        let mut grid = FieldGrid::new(sampler.field.radius(), sampler.field.cell_size());
+        let mut grid = sampler.field.empty_like();
         let p = self.sim.particles();
         sampler.slab.add(&mut grid, p);
         let phi = grid.median_filled_solid_fraction().unwrap_or(Real::NAN);
@@ -733,11 +847,13 @@ impl<'a> DrumRun<'a> {
     /// The analysis of the averaged field.
     pub fn analyse(&self) -> Result<DrumAnalysis, RunError> {
         let sampler = self.sim.world.resource::<DrumSampler>();
+        let settings = self.sim.world.resource::<DrumAnalysisSettings>();
         analyse_full(
             &sampler.field,
             self.drum.omega_z(),
             self.drum.radius(),
             self.config.particles.mean_diameter(),
+            &settings.0,
         )
         .map_err(|e| RunError::Output(format!("analysis of the sampled field failed: {e}")))
     }
@@ -749,11 +865,19 @@ impl<'a> DrumRun<'a> {
         let progress = self.progress();
         let missing = |what: &str| RunError::Output(format!("the run has no {what} yet"));
         let settled = progress.settled.ok_or_else(|| missing("settled bed"))?;
-        let window_start = progress
+        progress
             .window_start
             .ok_or_else(|| missing("sampling window"))?;
         let sampler = self.sim.world.resource::<DrumSampler>();
-        let steady_state = SteadyState::assess(&sampler.series, window_start, drum.period());
+        let steady_state =
+            SteadyState::assess(&sampler.series, self.sim.clock().time, drum.period());
+        let standard_errors = BlockErrors::of(
+            &sampler.blocks,
+            drum.omega_z(),
+            drum.radius(),
+            self.config.particles.mean_diameter(),
+            &self.sim.world.resource::<DrumAnalysisSettings>().0,
+        );
         let clock = self.sim.clock();
         let simulated = self.sim.particles().len();
         let particles = self.sim.particles().free_count();
@@ -798,6 +922,8 @@ impl<'a> DrumRun<'a> {
             backend: self.sim.backend().clone(),
             threads: rayon::current_num_threads(),
             steady_state,
+            standard_errors,
+            centre_line_passive: analysis.centre_line_passive.clone(),
             settled_solid_fraction: settled.solid_fraction,
             settled_fill_level: settled.fill_level,
             flux_downslope_m2_s: m.flux_downslope,
