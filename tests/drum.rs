@@ -92,13 +92,15 @@ fn small_drum() -> &'static DrumSummary {
 /// standard deviation: the summary's 0.5° criterion, meant for the paper's drums of thousands of
 /// spheres, is one sigma here, and the test allows three. `steady` must say what the criteria say.
 fn assert_steady_within_noise(s: &DrumSummary) {
-    let st = &s.steady_state;
-    assert!(st.kinetic_energy_rel_change < 0.02, "{st:?}");
-    assert!(st.angle_change_deg < 1.5, "{st:?}");
+    let st = &s.flow.steady_state;
+    let (ke, angle) = (
+        st.kinetic_energy_rel_change.expect("two revolutions"),
+        st.angle_change_deg.expect("two revolutions"),
+    );
+    assert!(ke < 0.02 && angle < 1.5, "{st:?}");
     assert_eq!(
         st.steady,
-        st.kinetic_energy_rel_change < STEADY_KE_TOLERANCE
-            && st.angle_change_deg < STEADY_ANGLE_TOLERANCE_DEG,
+        ke < STEADY_KE_TOLERANCE && angle < STEADY_ANGLE_TOLERANCE_DEG,
         "{st:?}"
     );
 }
@@ -109,7 +111,7 @@ fn small_drum_reaches_a_steady_rolling_flow() {
     assert_steady_within_noise(s);
     // Block averaging over the window's four sub-windows: every block analysed, errors well
     // below the metrics' seed-to-seed spread on this drum (0.4°, 0.04 d, 1.5 % of ωR).
-    let e = s.standard_errors;
+    let e = s.flow.standard_errors;
     assert_eq!((e.blocks, e.analysed), (4, 4), "{e:?}");
     let (angle, thickness, speed) = (
         e.angle_deg.unwrap(),
@@ -120,28 +122,28 @@ fn small_drum_reaches_a_steady_rolling_flow() {
     assert!(thickness > 0.0 && thickness < 0.5, "{e:?}");
     assert!(speed > 0.0 && speed < 0.1, "{e:?}");
     // The passive bed on the centre line turns with the drum: u/(ωr) near 1.
-    let passive = &s.centre_line_passive;
+    let passive = &s.flow.centre_line_passive;
     assert!(passive.len() >= 3, "{passive:?}");
     for p in passive
         .iter()
-        .filter(|p| p.depth_m > 2.0 * s.flowing_layer_thickness_m)
+        .filter(|p| p.depth_m > 2.0 * s.flow.flowing_layer_thickness_m)
     {
         assert!((p.u_over_omega_r - 1.0).abs() < 0.15, "{p:?}");
     }
     // Rolling regime: a surface inclined well below 90°, a flowing layer of a few diameters,
     // surface velocity of the order of the wall speed.
     assert!(
-        (25.0..60.0).contains(&s.dynamic_angle_of_repose_deg),
+        (25.0..60.0).contains(&s.flow.dynamic_angle_of_repose_deg),
         "{}",
-        s.dynamic_angle_of_repose_deg
+        s.flow.dynamic_angle_of_repose_deg
     );
-    assert!((1.0..10.0).contains(&s.flowing_layer_thickness_over_d));
-    assert!((0.5..5.0).contains(&s.surface_velocity_over_wall_speed));
+    assert!((1.0..10.0).contains(&s.flow.flowing_layer_thickness_over_d));
+    assert!((0.5..5.0).contains(&s.flow.surface_velocity_over_wall_speed));
     // Mass balance across the centre line: the layer carries down what the bed carries up.
     assert!(
-        s.flux_balance_rel < 0.10,
+        s.flow.flux_balance_rel < 0.10,
         "flux balance {}",
-        s.flux_balance_rel
+        s.flow.flux_balance_rel
     );
     // The settled bed packs looser than the nominal 0.65 and stands higher than 35 %.
     assert!(
@@ -175,7 +177,7 @@ fn small_drum_has_no_cataracting_and_keeps_every_particle_inside() {
     let flying: Real = cells
         .iter()
         .filter(|c| {
-            c.1 > s.surface_intercept_m + s.surface_slope * c.0 + 5.5 * d
+            c.1 > s.flow.surface_intercept_m + s.flow.surface_slope * c.0 + 5.5 * d
                 && c.0.hypot(c.1) < r - 2.0 * d
         })
         .map(|c| c.2)
@@ -197,6 +199,7 @@ fn small_drum_passive_bed_turns_with_the_drum() {
     // the spheres rolling along the smooth shell: measured 0.119 here (count-weighted mean of
     // |u − ω×r|/(ωr)), 0.057 in configs/quick.toml with more layers between layer and shell.
     let e = small_drum()
+        .flow
         .passive_solid_body_error
         .expect("passive cells");
     assert!(e < 0.15, "passive bed error {e}");
@@ -214,10 +217,10 @@ struct RoundedMetrics {
 fn small_drum_metrics_snapshot() {
     let s = small_drum();
     insta::assert_yaml_snapshot!(RoundedMetrics {
-        particles: s.particles,
-        angle_of_repose_deg: format!("{:.0}", s.dynamic_angle_of_repose_deg),
-        flowing_layer_thickness_over_d: format!("{:.0}", s.flowing_layer_thickness_over_d),
-        surface_velocity_over_wall_speed: format!("{:.1}", s.surface_velocity_over_wall_speed),
+        particles: s.flow.particles,
+        angle_of_repose_deg: format!("{:.0}", s.flow.dynamic_angle_of_repose_deg),
+        flowing_layer_thickness_over_d: format!("{:.0}", s.flow.flowing_layer_thickness_over_d),
+        surface_velocity_over_wall_speed: format!("{:.1}", s.flow.surface_velocity_over_wall_speed),
     });
 }
 
@@ -509,15 +512,16 @@ fn a_smooth_shell_lets_the_bed_of_a_periodic_slice_slip_and_says_so() {
     // effective friction is far below μ and the bed slips.
     let (s, headline) = slice("slice_smooth", &["scene.shell={ kind = \"smooth\" }"]);
     let ratio = s
+        .flow
         .shell
         .wall_layer_speed_ratio
         .expect("spheres at the shell");
     assert!(
-        ratio < 1.0 - s.shell.slip_threshold,
+        ratio < 1.0 - s.flow.shell.slip_threshold,
         "wall layer at {ratio}"
     );
     assert!(
-        s.shell.bed_slips && headline.contains("bed slips along the shell"),
+        s.flow.shell.bed_slips && headline.contains("bed slips along the shell"),
         "{headline}"
     );
     assert_eq!(s.glued_particles, 0);
@@ -526,20 +530,21 @@ fn a_smooth_shell_lets_the_bed_of_a_periodic_slice_slip_and_says_so() {
 #[test]
 fn a_rough_shell_carries_the_bed_of_a_periodic_slice_in_the_rolling_regime() {
     let (s, headline) = slice("slice_rough", &[]);
-    assert!(!s.shell.bed_slips, "{headline}");
+    assert!(!s.flow.shell.bed_slips, "{headline}");
     // The glued layer: 59 spheres per ring (chord ≥ d on the ring of radius R − d/2), 4 rings.
     assert_eq!(s.glued_particles, 236);
     // The passive bed turns with the drum: 0.963 of its rotation measured over one sampled
     // revolution, 0.959 over three. What lag remains is the creep next to the flowing layer, not
     // slip at the shell: 2.3 % 1.5 d from the shell, 9 % 4.5 d from it (`passive_profile`). The
     // smooth shell's bed turns at 0.47.
-    let passive = s.shell.passive_speed_ratio.expect("passive cells");
+    let passive = s.flow.shell.passive_speed_ratio.expect("passive cells");
     assert!(
         (passive - 1.0).abs() < 0.05,
         "passive bed at {passive} of the drum's rotation"
     );
     // The spheres at the glued layer move at 0.961-0.964 of its speed (the smooth shell's at 0.61).
     let wall = s
+        .flow
         .shell
         .wall_layer_speed_ratio
         .expect("spheres at the shell");
@@ -547,8 +552,8 @@ fn a_rough_shell_carries_the_bed_of_a_periodic_slice_in_the_rolling_regime() {
     // Rolling regime: a steady inclined surface with a fast flowing layer.
     assert_steady_within_noise(&s);
     assert!(
-        s.surface_velocity_over_wall_speed > 2.0,
+        s.flow.surface_velocity_over_wall_speed > 2.0,
         "{}",
-        s.surface_velocity_over_wall_speed
+        s.flow.surface_velocity_over_wall_speed
     );
 }

@@ -237,16 +237,17 @@ fn a_small_drum_resumed_on_the_gpu_flows_as_on_the_cpu_and_back() {
         .expect("the fields share cells");
     let (gpu, gpu_field) = drum_from(&checkpoint, Backend::Gpu, "drum-gpu");
     assert!(
-        (gpu.dynamic_angle_of_repose_deg - cpu.dynamic_angle_of_repose_deg).abs() < 1.0,
+        (gpu.flow.dynamic_angle_of_repose_deg - cpu.flow.dynamic_angle_of_repose_deg).abs() < 1.0,
         "angle of repose: GPU {}°, CPU {}°",
-        gpu.dynamic_angle_of_repose_deg,
-        cpu.dynamic_angle_of_repose_deg
+        gpu.flow.dynamic_angle_of_repose_deg,
+        cpu.flow.dynamic_angle_of_repose_deg
     );
     assert!(
-        (gpu.flowing_layer_thickness_over_d - cpu.flowing_layer_thickness_over_d).abs() < 1.0,
+        (gpu.flow.flowing_layer_thickness_over_d - cpu.flow.flowing_layer_thickness_over_d).abs()
+            < 1.0,
         "flowing layer: GPU {} d, CPU {} d",
-        gpu.flowing_layer_thickness_over_d,
-        cpu.flowing_layer_thickness_over_d
+        gpu.flow.flowing_layer_thickness_over_d,
+        cpu.flow.flowing_layer_thickness_over_d
     );
     let l2 = gpu_field
         .relative_l2(&cpu_field)

@@ -4,6 +4,7 @@
 
 use std::path::Path;
 
+use scree_core::Real;
 use scree_engine::{DtSource, time_step};
 use scree_sweep::{Study, plan};
 use scree_tests::{configs_dir, rel, study_files};
@@ -111,4 +112,51 @@ fn the_speed_accuracy_study_varies_one_knob_at_a_time_from_the_paper() {
     assert_eq!(model("law-linear"), "linear_spring_dashpot");
     assert_eq!(model("law-hertz_mindlin"), "hertz_mindlin");
     assert_eq!(model("reference"), "zhou_hertz_mindlin");
+}
+
+/// The similarity study's size axis holds the Froude number and the fill: every case's ω and
+/// particle count follow from its drum and spheres as the paper's Table 1 has them (6832, 543
+/// and 184,608 spheres; 27.6 to 40 rpm), and every drum's field grid is the same in x/R.
+#[test]
+fn the_similarity_size_study_derives_speed_and_count_per_case() {
+    use scree_scene_drum::DrumScene;
+    for file in [
+        "paper/similarity-size.toml",
+        "paper/similarity-size-reduced.toml",
+    ] {
+        let study = Study::load(&configs_dir().join(file)).unwrap();
+        let cases = study.cases();
+        let runs = plan(&study, &cases, Path::new("unused")).unwrap();
+        for run in &runs {
+            let name = &cases[run.case].name;
+            let config = &run.config;
+            let drum: DrumScene = config.scene_as("drum").unwrap();
+            assert!(rel(drum.froude_number(), 0.0894) < 1e-12, "{file} {name}");
+            let n = drum.particle_count(config) as Real;
+            // Fill 35 % at packing 0.65: the paper's counts to the rounding of its fill level.
+            let paper = match name.as_str() {
+                "d-1mm" => Some(184_608.0),
+                "d-7mm" => Some(543.0),
+                "reference" => Some(6832.0),
+                _ => None,
+            };
+            if let Some(p) = paper {
+                assert!(
+                    rel(n, p) < 0.012,
+                    "{file} {name}: {n} spheres, the paper {p}"
+                );
+            }
+            let rpm = drum.omega() * 60.0 / (2.0 * std::f64::consts::PI);
+            let paper_rpm = match name.as_str() {
+                "D-100mm" => 40.0,
+                "D-210mm" => 27.6,
+                _ => 32.66,
+            };
+            assert!(rel(rpm, paper_rpm) < 0.002, "{file} {name}: {rpm} rpm");
+            // Cells of D/50 and a kernel of D/100 in every drum.
+            let cell = config.sampling.cell_size.unwrap();
+            assert!(rel(cell, drum.diameter / 50.0) < 1e-12, "{file} {name}");
+            assert!(rel(config.sampling.kernel_width.unwrap(), drum.diameter / 100.0) < 1e-12);
+        }
+    }
 }

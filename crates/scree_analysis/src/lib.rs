@@ -17,7 +17,9 @@
 //! - [`solid_body_check`]: how far the deep passive bed is from rigid rotation ω×r.
 //! - [`analyse`] → [`DrumMetrics`]: all of the above in one call; [`AnalysisError`] says what
 //!   failed.
-//! - [`write_particles_vtp`]: particle snapshots for ParaView.
+//! - [`write_particles_vtp`]: particle snapshots for ParaView; [`read_particles_vtp`] and
+//!   [`read_dump_frame`] (LAMMPS/LIGGGHTS text dumps) read snapshots back, in the drum's frame
+//!   ([`FrameAxes`]), for `scree analyse`.
 //! - Output: [`write_field_csv`] (and [`read_field_csv`], its reader), [`write_profile_csv`],
 //!   [`write_metrics_json`] (atomic writes), [`plot_field_png`], [`plot_profile_png`] (plotters
 //!   bitmap backend; text in DejaVu Sans, embedded, so no system font is needed; other PNGs draw
@@ -30,6 +32,7 @@ mod output;
 mod passive;
 mod plot;
 mod profile;
+mod reader;
 mod snapshot;
 mod surface;
 
@@ -47,10 +50,14 @@ pub use passive::{
 };
 pub use plot::{
     FIELD_PNG_SIZE, FONT, PROFILE_PNG_SIZE, PlotResult, plot_field_png, plot_profile_png,
-    render_atomic,
+    render_atomic, speed_colour,
 };
 pub use profile::{
     CentreLine, CentreLineProfile, FLUX_SUBSTEP, FluxBalance, ProfilePoint, flux_balance,
+};
+pub use reader::{
+    Axis, FrameAxes, FrameSource, SnapshotFrame, dump_steps, read_dump_frame, read_particles_vtp,
+    vtp_step,
 };
 pub use snapshot::write_particles_vtp;
 pub use surface::{DEFAULT_SURFACE_THRESHOLD, FreeSurface, SurfaceFit, fit_surface};

@@ -39,7 +39,7 @@ pub const PROFILE_PNG_SIZE: (u32, u32) = (700, 500);
 
 /// Colour of a normalised speed `t` ∈ [0, 1]: pale blue (slow) through yellow to red (fast),
 /// light enough everywhere for black arrows on top.
-fn speed_colour(t: Real) -> RGBColor {
+pub fn speed_colour(t: Real) -> RGBColor {
     const STOPS: [(Real, [Real; 3]); 5] = [
         (0.0, [240.0, 249.0, 255.0]),
         (0.3, [158.0, 202.0, 225.0]),

@@ -19,6 +19,7 @@
 // the linker from dropping their registrations.
 use scree_plugins as _;
 
+mod analyse;
 pub mod bench;
 mod check;
 
@@ -234,6 +235,41 @@ enum Command {
     /// DIR/<case>/seed-<n>/, several at a time and resumably; write DIR/sweep.csv (cost,
     /// metrics, differences from the reference next to its seed-to-seed spread) and
     /// DIR/report.md with a plot of error against cost.
+    /// Analyse a drum from saved particle snapshots (scree's `.vtp` series or LAMMPS/LIGGGHTS
+    /// dumps): the same summary.json metrics, field.csv, profile.csv and plots as `scree run`.
+    Analyse {
+        /// Scene file of the drum: its geometry, speed, particles and `[sampling]` choices.
+        #[arg(long)]
+        scene: PathBuf,
+        /// Override a config key of the scene: `--set key.path=value` (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Format of the snapshots.
+        #[arg(long, value_enum, default_value_t = analyse::FormatArg::Vtp)]
+        format: analyse::FormatArg,
+        /// The drum's axis in the snapshots' frame (the drum centred on the origin).
+        #[arg(long, value_enum, default_value_t = analyse::AxisArg::Z)]
+        axis: analyse::AxisArg,
+        /// The axis opposite to gravity in the snapshots' frame.
+        #[arg(long, value_enum, default_value_t = analyse::AxisArg::Y)]
+        up: analyse::AxisArg,
+        /// Seconds per step of the snapshots' step numbers (default: the scene's time step;
+        /// needed for dumps).
+        #[arg(long, value_name = "SECONDS")]
+        dt: Option<f64>,
+        /// The frames to average, after START up to END, in seconds (default: all).
+        #[arg(long, value_name = "START:END")]
+        window: Option<String>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Print the summary as JSON on stdout.
+        #[arg(long)]
+        json: bool,
+        /// Snapshot files in time order (a folder of `.vtp` files stands for all of them).
+        #[arg(required = true)]
+        snapshots: Vec<PathBuf>,
+    },
     Sweep {
         /// Study file (with a top-level `[study]` table).
         study: PathBuf,
@@ -409,6 +445,53 @@ fn run(cli: Cli) -> Result<(), CliError> {
             for scene in scree_config::registered_scenes() {
                 println!("  {:<24} {}", scene.name, scene.summary);
             }
+        }
+        Command::Analyse {
+            scene,
+            set,
+            format,
+            axis,
+            up,
+            dt,
+            window,
+            out,
+            json,
+            snapshots,
+        } => {
+            let args = SceneArgs {
+                file: scene,
+                set,
+                force: false,
+                backend: BackendArg::Cpu,
+            };
+            let config = args.load()?;
+            let summary = analyse::run(
+                &config,
+                analyse::AnalyseArgs {
+                    format,
+                    axis,
+                    up,
+                    dt,
+                    window: window.as_deref(),
+                    out: &out,
+                    snapshots: &snapshots,
+                },
+            )?;
+            let flow = &summary.flow;
+            print_report(&summary, json, |_| {
+                format!(
+                    "{} frames ({} averaged), turning {:?}: angle of repose {:.2}° ± {:.2}, flowing layer {:.2} d, surface velocity {:.2} ωR, steady {}; results in {}",
+                    summary.frames,
+                    flow.snapshots,
+                    summary.rotation_sense,
+                    flow.dynamic_angle_of_repose_deg,
+                    flow.standard_errors.angle_deg.unwrap_or(f64::NAN),
+                    flow.flowing_layer_thickness_over_d,
+                    flow.surface_velocity_over_wall_speed,
+                    flow.steady_state.steady,
+                    out.display()
+                )
+            });
         }
         Command::Schedule { scene } => {
             let sim = scree_engine::Simulation::new(&scene.load()?)?;

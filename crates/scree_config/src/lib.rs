@@ -230,6 +230,11 @@ impl SamplingConfig {
 pub struct OutputConfig {
     /// Interval between particle snapshots for ParaView (`.vtp`), s; 0 (default) writes none.
     pub snapshot_interval: Real,
+    /// A particle snapshot at every sample of the flow state as well (the in-situ sampling's
+    /// cadence, from full speed on), so that `scree analyse` of them reproduces the run's own
+    /// analysis; false by default.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub snapshots_at_samples: bool,
     /// Wall-clock interval between checkpoints of a run, s (default
     /// [`DEFAULT_CHECKPOINT_WALL_INTERVAL`]); 0 writes them only at the end of each phase and
     /// when the run is stopped by a signal.
@@ -243,6 +248,7 @@ impl Default for OutputConfig {
     fn default() -> Self {
         Self {
             snapshot_interval: 0.0,
+            snapshots_at_samples: false,
             checkpoint_wall_interval: DEFAULT_CHECKPOINT_WALL_INTERVAL,
         }
     }

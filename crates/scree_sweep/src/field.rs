@@ -10,6 +10,9 @@
 //! - [`Field::relative_l2`]: over the cells both fields occupy, with weights w the mean of the
 //!   two cells' solid fractions, `sqrt(Σ w |u_a − u_b|² / Σ w |u_b|²)`, u the velocity vector in
 //!   units of ωR: 0 for a field against itself.
+//! - [`Field::correlation`]: over the same cells and weights, the correlation coefficient of the
+//!   two velocity fields, `Σ w (u_a − ū_a)·(u_b − ū_b) / sqrt(Σ w |u_a − ū_a|² Σ w |u_b − ū_b|²)`
+//!   with ū the weighted mean vector: 1 for fields of the same pattern whatever their scale.
 //! - [`Field::seed_spread`]: the same norm of the cell-wise sample standard deviation over the
 //!   seeds (n − 1 in the denominator), against the mean field: the seed-to-seed spread that a
 //!   difference is set against.
@@ -75,6 +78,22 @@ impl Field {
         Self { cells, spacing }
     }
 
+    /// The occupied cells: centre (x/R, y/R), velocity (u, v)/(ωR) and solid fraction.
+    pub fn cells(&self) -> impl Iterator<Item = ([Real; 2], [Real; 2], Real)> + '_ {
+        self.cells.iter().map(|(k, c)| {
+            (
+                [k.0 as Real * KEY_RESOLUTION, k.1 as Real * KEY_RESOLUTION],
+                [c.u, c.v],
+                c.solid_fraction,
+            )
+        })
+    }
+
+    /// Spacing of the cell centres, in R.
+    pub fn spacing(&self) -> Real {
+        self.spacing
+    }
+
     /// Whether `other` lies on the same grid: the same spacing, and cell centres at the same
     /// offset (to [`KEY_RESOLUTION`]).
     pub fn same_grid(&self, other: &Field) -> bool {
@@ -131,21 +150,55 @@ impl Field {
     /// documentation), dimensionless; `None` on another grid, without common cells, or for a
     /// reference at rest.
     pub fn relative_l2(&self, reference: &Field) -> Option<Real> {
-        if !self.same_grid(reference) {
+        let (num, den) =
+            self.common(reference)?
+                .into_iter()
+                .fold((0.0, 0.0), |(num, den), (a, b, w)| {
+                    (
+                        num + w * ((a.u - b.u).powi(2) + (a.v - b.v).powi(2)),
+                        den + w * (b.u.powi(2) + b.v.powi(2)),
+                    )
+                });
+        (den > 0.0).then(|| (num / den).sqrt())
+    }
+
+    /// The common cells of this field and `reference` on one grid, with their weights (the mean
+    /// of the two solid fractions); `None` on another grid.
+    fn common<'a>(&'a self, reference: &'a Field) -> Option<Vec<(&'a Cell, &'a Cell, Real)>> {
+        self.same_grid(reference).then(|| {
+            self.cells
+                .iter()
+                .filter_map(|(k, a)| reference.cells.get(k).map(|b| (a, b)))
+                .map(|(a, b)| (a, b, 0.5 * (a.solid_fraction + b.solid_fraction)))
+                .collect()
+        })
+    }
+
+    /// The correlation coefficient of this field's velocities with `reference`'s (see the
+    /// module documentation), dimensionless in [−1, 1]; `None` on another grid, without common
+    /// cells, or for a uniform field.
+    pub fn correlation(&self, reference: &Field) -> Option<Real> {
+        let cells = self.common(reference)?;
+        let total: Real = cells.iter().map(|c| c.2).sum();
+        if total <= 0.0 {
             return None;
         }
-        let (num, den) = self
-            .cells
-            .iter()
-            .filter_map(|(k, a)| reference.cells.get(k).map(|b| (a, b)))
-            .fold((0.0, 0.0), |(num, den), (a, b)| {
-                let w = 0.5 * (a.solid_fraction + b.solid_fraction);
-                (
-                    num + w * ((a.u - b.u).powi(2) + (a.v - b.v).powi(2)),
-                    den + w * (b.u.powi(2) + b.v.powi(2)),
-                )
+        let mean = |second: bool| {
+            let (u, v) = cells.iter().fold((0.0, 0.0), |(u, v), c| {
+                let cell = if second { c.1 } else { c.0 };
+                (u + c.2 * cell.u, v + c.2 * cell.v)
             });
-        (den > 0.0).then(|| (num / den).sqrt())
+            (u / total, v / total)
+        };
+        let (ma, mb) = (mean(false), mean(true));
+        let (mut ab, mut aa, mut bb) = (0.0, 0.0, 0.0);
+        for (a, b, w) in &cells {
+            let (da, db) = ((a.u - ma.0, a.v - ma.1), (b.u - mb.0, b.v - mb.1));
+            ab += w * (da.0 * db.0 + da.1 * db.1);
+            aa += w * (da.0 * da.0 + da.1 * da.1);
+            bb += w * (db.0 * db.0 + db.1 * db.1);
+        }
+        (aa > 0.0 && bb > 0.0).then(|| ab / (aa * bb).sqrt())
     }
 
     /// The seed-to-seed spread of `fields` (one per seed, at least two, on one grid; see the
@@ -205,6 +258,37 @@ mod tests {
         let b = field(0.05, &CELLS, |i, j| 1.1 * (1.0 + (i + j) as Real), 0.6);
         let d = b.relative_l2(&a).unwrap();
         assert!((d - 0.1).abs() < 1e-12, "{d}");
+    }
+
+    #[test]
+    fn the_correlation_is_one_for_a_scaled_copy_and_minus_one_for_a_reversed_one() {
+        let a = field(0.05, &CELLS, |i, j| 1.0 + (i + 2 * j) as Real, 0.6);
+        let scaled = field(
+            0.05,
+            &CELLS,
+            |i, j| 0.3 * (1.0 + (i + 2 * j) as Real) + 2.0,
+            0.6,
+        );
+        let reversed = field(0.05, &CELLS, |i, j| -(1.0 + (i + 2 * j) as Real), 0.6);
+        assert!((scaled.correlation(&a).unwrap() - 1.0).abs() < 1e-12);
+        assert!((reversed.correlation(&a).unwrap() + 1.0).abs() < 1e-12);
+        // Two cells against two others in a 2 × 2 field: u = (1, 2, 3, 4) and (1, 2, 4, 3) have
+        // Pearson r = 0.8 (deviations ±0.5, ±1.5: Σ da·db = 4, Σ da² = Σ db² = 5).
+        let swapped = field(
+            0.05,
+            &CELLS,
+            |i, j| [[1.0, 3.0], [2.0, 4.0]][i as usize][j as usize],
+            0.6,
+        );
+        let crossed = field(
+            0.05,
+            &CELLS,
+            |i, j| [[1.0, 4.0], [2.0, 3.0]][i as usize][j as usize],
+            0.6,
+        );
+        assert!((crossed.correlation(&swapped).unwrap() - 0.8).abs() < 1e-12);
+        let uniform = field(0.05, &CELLS, |_, _| 1.0, 0.6);
+        assert_eq!(uniform.correlation(&a), None);
     }
 
     #[test]

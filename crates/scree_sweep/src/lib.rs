@@ -13,13 +13,17 @@
 //!   seed-to-seed spread, and its differences from the reference, each next to the reference's
 //!   own seed-to-seed spread (the noise floor), the velocity field's included ([`field`]);
 //! - `DIR/report.md` and `DIR/error_vs_cost.png` ([`report`]): the same as a table, and the
-//!   error against the cost.
+//!   error against the cost; the similarity of each case's flow to the reference's and the
+//!   sensitivity ranking of the axes, with `sensitivity.png`, `profiles_<axis>.png` and
+//!   `fields_<axis>.png` ([`similarity`]).
 //!
 //! The measured metrics are a drum's: a study's base scene is a drum.
 
 pub mod execute;
 pub mod field;
+pub mod profile;
 pub mod report;
+pub mod similarity;
 pub mod study;
 pub mod table;
 
@@ -30,6 +34,7 @@ use scree_engine::RunError;
 
 pub use execute::{PlannedRun, RunRecord, RunStatus, SweepOptions, SweepOutcome, plan, sweep};
 pub use field::Field;
+pub use profile::Profile;
 pub use study::{
     Axis, AxisValue, Case, MIN_REFERENCE_SEEDS, Mode, REFERENCE, Study, is_study_file,
 };

@@ -155,6 +155,7 @@ pub fn report_text(
          occupy on their common x/R, y/R grid, weighted by the cells' mean solid fraction, \
          with the velocity in units of ωR.\n\n![error against cost]({PLOT_FILE})\n"
     );
+    s.push_str(&crate::similarity::report_section(study, rows));
     let failed: Vec<&RunRecord> = runs
         .iter()
         .filter(|r| matches!(r.status, RunStatus::Failed(_)))
@@ -193,7 +194,8 @@ pub fn write(
     )
     .map_err(failed(&report))?;
     let plot = dir.join(PLOT_FILE);
-    render_atomic(&plot, |p| draw(p, rows)).map_err(failed(&plot))
+    render_atomic(&plot, |p| draw(p, rows)).map_err(failed(&plot))?;
+    crate::similarity::write_figures(dir, study, rows)
 }
 
 /// One point of a panel: cost (wall s per simulated s), error, case name.

@@ -11,6 +11,7 @@
 //! N = round(fill_level · packing_fraction · πR²L / V̄), with V̄ the mean sphere volume.
 //! [`fill`] places them without overlap; [`run`](mod@run) drives the phases and the sampling.
 
+pub mod analyse;
 pub mod fill;
 pub mod run;
 pub mod shell;

@@ -258,23 +258,24 @@ pub fn sample_drum(
     sampler.record(&particles, clock.time, omega_z, &settings.0);
 }
 
-/// The stationarity check: the last revolution of the run against the revolution before it.
+/// The stationarity check: the last revolution of the run against the revolution before it
+/// (absent values: the run has no such revolution, or no surface angle in it).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SteadyState {
     /// True when both criteria hold.
     pub steady: bool,
     /// Mean kinetic energy over the last revolution, J.
-    pub kinetic_energy_j: Real,
+    pub kinetic_energy_j: Option<Real>,
     /// Mean kinetic energy over the revolution before it, J.
-    pub kinetic_energy_before_j: Real,
+    pub kinetic_energy_before_j: Option<Real>,
     /// Relative change of the two, dimensionless (criterion: < [`STEADY_KE_TOLERANCE`]).
-    pub kinetic_energy_rel_change: Real,
+    pub kinetic_energy_rel_change: Option<Real>,
     /// Mean instantaneous surface angle over the last revolution, degrees.
-    pub angle_deg: Real,
+    pub angle_deg: Option<Real>,
     /// Mean instantaneous surface angle over the revolution before it, degrees.
-    pub angle_before_deg: Real,
+    pub angle_before_deg: Option<Real>,
     /// Change between the two, degrees (criterion: < [`STEADY_ANGLE_TOLERANCE_DEG`]).
-    pub angle_change_deg: Real,
+    pub angle_change_deg: Option<Real>,
 }
 
 /// Largest relative change of the mean kinetic energy between two consecutive revolutions of a
@@ -284,32 +285,43 @@ pub const STEADY_KE_TOLERANCE: Real = 0.02;
 /// flow, degrees.
 pub const STEADY_ANGLE_TOLERANCE_DEG: Real = 0.5;
 
-fn mean(values: impl Iterator<Item = Real>) -> Real {
+fn mean(values: impl Iterator<Item = Real>) -> Option<Real> {
     let (s, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
-    if n == 0 { Real::NAN } else { s / n as Real }
+    (n > 0).then(|| s / n as Real)
 }
 
 impl SteadyState {
-    /// Compares the revolution (of `period`, s) that ends at `end` (s) with the one before it.
-    pub fn assess(series: &[FlowSample], end: Real, period: Real) -> Self {
-        // A sample at a revolution's boundary belongs to the revolution it closes.
-        let last: Vec<_> = series.iter().filter(|s| s.time > end - period).collect();
-        let before: Vec<_> = series
-            .iter()
-            .filter(|s| s.time <= end - period && s.time > end - 2.0 * period)
-            .collect();
-        let ke = mean(last.iter().map(|s| s.kinetic_energy));
-        let ke_before = mean(before.iter().map(|s| s.kinetic_energy));
-        let angle = mean(last.iter().filter_map(|s| s.angle_deg));
-        let angle_before = mean(before.iter().filter_map(|s| s.angle_deg));
-        let ke_change = ((ke - ke_before) / ke_before).abs();
-        let angle_change = (angle - angle_before).abs();
+    /// Compares the last revolution (of `period`, s) of `series` with the one before it. A
+    /// revolution is as many samples as their mean spacing fits into a period, so that the
+    /// split does not hang on the rounding of sample times.
+    pub fn assess(series: &[FlowSample], period: Real) -> Self {
+        let spacing = match (series.first(), series.last()) {
+            (Some(a), Some(b)) if series.len() > 1 => {
+                (b.time - a.time) / (series.len() - 1) as Real
+            }
+            _ => period,
+        };
+        let per_revolution = ((period / spacing).round() as usize).max(1);
+        let n = series.len();
+        let last = &series[n.saturating_sub(per_revolution)..];
+        let before = if n >= 2 * per_revolution {
+            &series[n - 2 * per_revolution..n - per_revolution]
+        } else {
+            &[]
+        };
+        let ke = |s: &[FlowSample]| mean(s.iter().map(|s| s.kinetic_energy));
+        let angle = |s: &[FlowSample]| mean(s.iter().filter_map(|s| s.angle_deg));
+        let (ke_last, ke_before) = (ke(last), ke(before));
+        let (angle_last, angle_before) = (angle(last), angle(before));
+        let ke_change = ke_last.zip(ke_before).map(|(a, b)| ((a - b) / b).abs());
+        let angle_change = angle_last.zip(angle_before).map(|(a, b)| (a - b).abs());
         Self {
-            steady: ke_change < STEADY_KE_TOLERANCE && angle_change < STEADY_ANGLE_TOLERANCE_DEG,
-            kinetic_energy_j: ke,
+            steady: ke_change.is_some_and(|c| c < STEADY_KE_TOLERANCE)
+                && angle_change.is_some_and(|c| c < STEADY_ANGLE_TOLERANCE_DEG),
+            kinetic_energy_j: ke_last,
             kinetic_energy_before_j: ke_before,
             kinetic_energy_rel_change: ke_change,
-            angle_deg: angle,
+            angle_deg: angle_last,
             angle_before_deg: angle_before,
             angle_change_deg: angle_change,
         }
@@ -350,12 +362,9 @@ impl BlockErrors {
             .collect();
         let n = metrics.len();
         let error = |f: &dyn Fn(&scree_analysis::DrumMetrics) -> Real| {
-            (n >= 2).then(|| {
-                let m = mean(metrics.iter().map(f));
-                let var =
-                    metrics.iter().map(|x| (f(x) - m).powi(2)).sum::<Real>() / (n - 1) as Real;
-                (var / n as Real).sqrt()
-            })
+            let m = mean(metrics.iter().map(f)).filter(|_| n >= 2)?;
+            let var = metrics.iter().map(|x| (f(x) - m).powi(2)).sum::<Real>() / (n - 1) as Real;
+            Some((var / n as Real).sqrt())
         };
         let wall_speed = omega_z.abs() * radius;
         Self {
@@ -368,9 +377,10 @@ impl BlockErrors {
     }
 }
 
-/// `summary.json` of a drum run (it reads back: `serde_json::from_str::<DrumSummary>`).
+/// What a drum's sampled flow gives, from a run's in-situ sampling or from saved snapshots
+/// (`scree analyse`): the metrics, their errors and the state of the flow.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct DrumSummary {
+pub struct FlowSummary {
     /// Dynamic angle of repose of the time-averaged free surface, degrees.
     pub dynamic_angle_of_repose_deg: Real,
     /// Slope dy/dx of the fitted free surface (x right, y up, drum turning clockwise).
@@ -391,10 +401,104 @@ pub struct DrumSummary {
     pub rotation_rad_s: Real,
     /// Number of free particles (the bed).
     pub particles: usize,
-    /// Number of kinematic spheres glued on the shell (0 for a smooth shell).
-    pub glued_particles: usize,
     /// How well the shell carries the bed.
     pub shell: ShellGrip,
+    /// Stationarity: the last revolution against the one before.
+    pub steady_state: SteadyState,
+    /// Standard errors of the angle, thickness and surface velocity from the sampling window's
+    /// sub-windows (absent in summaries written before they were kept).
+    #[serde(default)]
+    pub standard_errors: BlockErrors,
+    /// The passive bed's streamwise velocity over rigid rotation, u/(ωr), against depth along
+    /// the centre line.
+    #[serde(default)]
+    pub centre_line_passive: Vec<scree_analysis::PassivePoint>,
+    /// Downslope flux above the zero-velocity depth on the centre line, m²/s.
+    pub flux_downslope_m2_s: Real,
+    /// Upslope flux below it, m²/s.
+    pub flux_upslope_m2_s: Real,
+    /// |down − up| / max(down, up): 0 in steady rolling flow.
+    pub flux_balance_rel: Real,
+    /// Mean |u − ω×r|/(ωr) deep in the passive region (null if no cell qualifies).
+    pub passive_solid_body_error: Option<Real>,
+    /// Snapshots averaged into the field.
+    pub snapshots: usize,
+    /// The sampling window (start, end), s of simulated time: averaged are the snapshots after
+    /// its start up to its end (absent in summaries written before it was kept).
+    #[serde(default)]
+    pub window_s: Option<(Real, Real)>,
+}
+
+impl FlowSummary {
+    /// Analyses what `sampler` holds for `drum` (of `config`, analysis choices `settings`),
+    /// turning at `omega_z` (rad/s about +z), with `particles` free spheres.
+    pub fn of(
+        drum: &DrumScene,
+        config: &SceneConfig,
+        sampler: &DrumSampler,
+        settings: &AnalysisSettings,
+        omega_z: Real,
+        particles: usize,
+    ) -> Result<(Self, DrumAnalysis), RunError> {
+        let d = config.particles.mean_diameter();
+        let analysis = analyse_full(&sampler.field, omega_z, drum.radius(), d, settings)
+            .map_err(|e| RunError::Output(format!("analysis of the sampled field failed: {e}")))?;
+        let steady_state = SteadyState::assess(&sampler.series, drum.period());
+        let standard_errors = BlockErrors::of(&sampler.blocks, omega_z, drum.radius(), d, settings);
+        let omega = drum.omega();
+        let wall_layer_speed_ratio = sampler.wall_layer.speed_ratio();
+        let bed_slips = wall_layer_speed_ratio.is_some_and(|r| 1.0 - r > SLIP_THRESHOLD);
+        if bed_slips {
+            tracing::warn!(
+                "bed slips along the shell: the spheres at the shell move at {:.2} of its speed; the surface angle is not a rolling-regime angle (a rough shell, `[scene.shell] kind = \"rough\"`, or more wall friction carries the bed)",
+                wall_layer_speed_ratio.unwrap_or(Real::NAN)
+            );
+        }
+        let m = &analysis.metrics;
+        let flow = Self {
+            dynamic_angle_of_repose_deg: m.dynamic_angle_of_repose_deg,
+            surface_slope: m.surface_slope,
+            surface_intercept_m: m.surface_intercept_m,
+            flowing_layer_thickness_m: m.flowing_layer_thickness_m,
+            flowing_layer_thickness_over_d: m.flowing_layer_thickness_diameters,
+            max_surface_velocity_m_s: m.max_surface_velocity_m_s,
+            surface_velocity_over_wall_speed: m.max_surface_velocity_m_s / (omega * drum.radius()),
+            froude_number: drum.froude_number(),
+            rotation_rad_s: omega,
+            particles,
+            shell: ShellGrip {
+                kind: drum.shell.kind,
+                wall_layer_speed_ratio,
+                passive_speed_ratio: m.passive_speed_ratio,
+                passive_profile: analysis.passive_profile.clone(),
+                slip_threshold: SLIP_THRESHOLD,
+                bed_slips,
+            },
+            steady_state,
+            standard_errors,
+            centre_line_passive: analysis.centre_line_passive.clone(),
+            flux_downslope_m2_s: m.flux_downslope,
+            flux_upslope_m2_s: m.flux_upslope,
+            flux_balance_rel: m.flux_balance_rel,
+            passive_solid_body_error: m.passive_solid_body_error,
+            snapshots: m.snapshots,
+            window_s: sampler
+                .block_timing
+                .map(|(start, length)| (start, start + length * sampler.blocks.len() as Real)),
+        };
+        Ok((flow, analysis))
+    }
+}
+
+/// `summary.json` of a drum run (it reads back: `serde_json::from_str::<DrumSummary>`): the
+/// flow's summary and what the run cost.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct DrumSummary {
+    /// The metrics of the sampled flow.
+    #[serde(flatten)]
+    pub flow: FlowSummary,
+    /// Number of kinematic spheres glued on the shell (0 for a smooth shell).
+    pub glued_particles: usize,
     /// Time step, s.
     pub dt_s: Real,
     /// Rayleigh time of the smallest sphere, s (null for laws without elastic constants).
@@ -414,30 +518,10 @@ pub struct DrumSummary {
     pub backend: BackendReport,
     /// Worker threads of the CPU.
     pub threads: usize,
-    /// Stationarity: the last revolution against the one before.
-    pub steady_state: SteadyState,
-    /// Standard errors of the angle, thickness and surface velocity from the sampling window's
-    /// sub-windows (absent in summaries written before they were kept).
-    #[serde(default)]
-    pub standard_errors: BlockErrors,
-    /// The passive bed's streamwise velocity over rigid rotation, u/(ωr), against depth along
-    /// the centre line.
-    #[serde(default)]
-    pub centre_line_passive: Vec<scree_analysis::PassivePoint>,
     /// Bulk solid fraction of the settled bed before rotation (median over filled cells).
     pub settled_solid_fraction: Real,
     /// Bulk volume of the settled bed as a fraction of the drum volume.
     pub settled_fill_level: Real,
-    /// Downslope flux above the zero-velocity depth on the centre line, m²/s.
-    pub flux_downslope_m2_s: Real,
-    /// Upslope flux below it, m²/s.
-    pub flux_upslope_m2_s: Real,
-    /// |down − up| / max(down, up): 0 in steady rolling flow.
-    pub flux_balance_rel: Real,
-    /// Mean |u − ω×r|/(ωr) deep in the passive region (null if no cell qualifies).
-    pub passive_solid_body_error: Option<Real>,
-    /// Snapshots averaged into the field.
-    pub snapshots: usize,
     /// What the health checks saw: the peak overlap against the Hertz overlap at the impact
     /// speed, and the peak kinetic energy (absent in summaries written before they were kept).
     #[serde(default)]
@@ -545,7 +629,8 @@ pub struct DrumRun<'a> {
     drum: &'a DrumScene,
     config: &'a SceneConfig,
     bar: ProgressBar,
-    /// Steps between particle snapshots and their directory (`output.snapshot_interval` > 0).
+    /// Steps between particle snapshots (0: none on a fixed interval) and their directory, when
+    /// `output.snapshot_interval` > 0 or `output.snapshots_at_samples`.
     snapshots: Option<(u64, PathBuf)>,
     control: RunControl,
     /// The bounds of the health checks.
@@ -607,11 +692,17 @@ impl<'a> DrumRun<'a> {
     }
 
     /// Writes a ParaView snapshot (`particles_<step>.vtp`) to `dir` every
-    /// `output.snapshot_interval` seconds of simulated time (none when it is 0).
+    /// `output.snapshot_interval` seconds of simulated time (none when it is 0), and at every
+    /// sample of the flow state with `output.snapshots_at_samples`.
     pub fn write_snapshots_to(&mut self, dir: &Path) {
-        let interval = self.config.output.snapshot_interval;
-        if interval > 0.0 {
-            self.snapshots = Some((self.steps_for(interval).max(1), dir.to_path_buf()));
+        let output = self.config.output;
+        if output.snapshot_interval > 0.0 || output.snapshots_at_samples {
+            let every = if output.snapshot_interval > 0.0 {
+                self.steps_for(output.snapshot_interval).max(1)
+            } else {
+                0
+            };
+            self.snapshots = Some((every, dir.to_path_buf()));
         }
     }
 
@@ -620,7 +711,11 @@ impl<'a> DrumRun<'a> {
             return Ok(());
         };
         let step = self.sim.clock().step;
-        if !step.is_multiple_of(*every) {
+        let sampled = self.config.output.snapshots_at_samples && {
+            let samples = self.sim.world.resource::<scree_engine::SampleInterval>().0;
+            samples > 0 && step.is_multiple_of(samples)
+        };
+        if !(sampled || (*every > 0 && step.is_multiple_of(*every))) {
             return Ok(());
         }
         let dir = dir.clone();
@@ -844,23 +939,8 @@ impl<'a> DrumRun<'a> {
         }
     }
 
-    /// The analysis of the averaged field.
-    pub fn analyse(&self) -> Result<DrumAnalysis, RunError> {
-        let sampler = self.sim.world.resource::<DrumSampler>();
-        let settings = self.sim.world.resource::<DrumAnalysisSettings>();
-        analyse_full(
-            &sampler.field,
-            self.drum.omega_z(),
-            self.drum.radius(),
-            self.config.particles.mean_diameter(),
-            &settings.0,
-        )
-        .map_err(|e| RunError::Output(format!("analysis of the sampled field failed: {e}")))
-    }
-
     /// The summary of a finished run and its analysis.
     fn summary(&self) -> Result<(DrumSummary, DrumAnalysis), RunError> {
-        let analysis = self.analyse()?;
         let drum = self.drum;
         let progress = self.progress();
         let missing = |what: &str| RunError::Output(format!("the run has no {what} yet"));
@@ -868,50 +948,21 @@ impl<'a> DrumRun<'a> {
         progress
             .window_start
             .ok_or_else(|| missing("sampling window"))?;
-        let sampler = self.sim.world.resource::<DrumSampler>();
-        let steady_state =
-            SteadyState::assess(&sampler.series, self.sim.clock().time, drum.period());
-        let standard_errors = BlockErrors::of(
-            &sampler.blocks,
-            drum.omega_z(),
-            drum.radius(),
-            self.config.particles.mean_diameter(),
-            &self.sim.world.resource::<DrumAnalysisSettings>().0,
-        );
         let clock = self.sim.clock();
         let simulated = self.sim.particles().len();
         let particles = self.sim.particles().free_count();
-        let omega = drum.omega();
-        let wall_layer_speed_ratio = sampler.wall_layer.speed_ratio();
-        let bed_slips = wall_layer_speed_ratio.is_some_and(|r| 1.0 - r > SLIP_THRESHOLD);
-        if bed_slips {
-            tracing::warn!(
-                "bed slips along the shell: the spheres at the shell move at {:.2} of its speed; the surface angle is not a rolling-regime angle (a rough shell, `[scene.shell] kind = \"rough\"`, or more wall friction carries the bed)",
-                wall_layer_speed_ratio.unwrap_or(Real::NAN)
-            );
-        }
-        let m = &analysis.metrics;
+        let (flow, analysis) = FlowSummary::of(
+            drum,
+            self.config,
+            self.sim.world.resource::<DrumSampler>(),
+            &self.sim.world.resource::<DrumAnalysisSettings>().0,
+            drum.omega_z(),
+            particles,
+        )?;
         let rayleigh = rayleigh_time(self.config, self.sim.particles().min_radius());
         let summary = DrumSummary {
-            dynamic_angle_of_repose_deg: m.dynamic_angle_of_repose_deg,
-            surface_slope: m.surface_slope,
-            surface_intercept_m: m.surface_intercept_m,
-            flowing_layer_thickness_m: m.flowing_layer_thickness_m,
-            flowing_layer_thickness_over_d: m.flowing_layer_thickness_diameters,
-            max_surface_velocity_m_s: m.max_surface_velocity_m_s,
-            surface_velocity_over_wall_speed: m.max_surface_velocity_m_s / (omega * drum.radius()),
-            froude_number: drum.froude_number(),
-            rotation_rad_s: omega,
-            particles,
+            flow,
             glued_particles: simulated - particles,
-            shell: ShellGrip {
-                kind: drum.shell.kind,
-                wall_layer_speed_ratio,
-                passive_speed_ratio: m.passive_speed_ratio,
-                passive_profile: analysis.passive_profile.clone(),
-                slip_threshold: SLIP_THRESHOLD,
-                bed_slips,
-            },
             dt_s: clock.dt,
             rayleigh_time_s: rayleigh,
             dt_over_rayleigh: rayleigh.map(|t| clock.dt / t),
@@ -921,16 +972,8 @@ impl<'a> DrumRun<'a> {
             particle_steps_per_s: simulated as Real * clock.step as Real / progress.wall_time,
             backend: self.sim.backend().clone(),
             threads: rayon::current_num_threads(),
-            steady_state,
-            standard_errors,
-            centre_line_passive: analysis.centre_line_passive.clone(),
             settled_solid_fraction: settled.solid_fraction,
             settled_fill_level: settled.fill_level,
-            flux_downslope_m2_s: m.flux_downslope,
-            flux_upslope_m2_s: m.flux_upslope,
-            flux_balance_rel: m.flux_balance_rel,
-            passive_solid_body_error: m.passive_solid_body_error,
-            snapshots: m.snapshots,
             health: Some(self.sim.health_report(&self.limits)),
             scree_version: env!("CARGO_PKG_VERSION").into(),
             config: serde_json::to_value(self.config).unwrap_or(serde_json::Value::Null),
@@ -1016,7 +1059,7 @@ impl SceneRunner for DrumScene {
 
 /// The result of a finished run in a few lines.
 fn headline(summary: &DrumSummary) -> String {
-    let shell = &summary.shell;
+    let shell = &summary.flow.shell;
     let ratio = |r: Option<Real>| r.map_or("-".into(), |r| format!("{r:.3}"));
     let grip = format!(
         "{} shell: spheres at the shell at {} of its speed, passive bed at {}",
@@ -1030,16 +1073,16 @@ fn headline(summary: &DrumSummary) -> String {
     if shell.bed_slips {
         return format!(
             "bed slips along the shell ({grip}; slip above {}): no rolling-regime angle; {} particles, {} steps in {:.1} s\n",
-            shell.slip_threshold, summary.particles, summary.steps, summary.wall_time_s
+            shell.slip_threshold, summary.flow.particles, summary.steps, summary.wall_time_s
         );
     }
     format!(
         "{grip}\nangle of repose {:.2} deg, flowing layer {:.2} d, surface velocity {:.3} wR, steady: {}; {} particles, {} steps in {:.1} s ({:.3e} particle-steps/s)\n",
-        summary.dynamic_angle_of_repose_deg,
-        summary.flowing_layer_thickness_over_d,
-        summary.surface_velocity_over_wall_speed,
-        summary.steady_state.steady,
-        summary.particles,
+        summary.flow.dynamic_angle_of_repose_deg,
+        summary.flow.flowing_layer_thickness_over_d,
+        summary.flow.surface_velocity_over_wall_speed,
+        summary.flow.steady_state.steady,
+        summary.flow.particles,
         summary.steps,
         summary.wall_time_s,
         summary.particle_steps_per_s
@@ -1077,7 +1120,13 @@ fn drive(mut run: DrumRun, options: &RunOptions, last: DrumPhase) -> Result<RunO
         }),
         Ok(Some((summary, analysis))) => {
             let sampler = run.sim.world.resource::<DrumSampler>();
-            write_outputs(&options.out_dir, &analysis, &sampler.field, run.drum)?;
+            write_outputs(
+                &options.out_dir,
+                &analysis,
+                &sampler.field,
+                run.drum,
+                run.drum.omega_z(),
+            )?;
             Ok(RunOutcome::Finished {
                 summary: serde_json::to_value(&summary)
                     .map_err(|e| RunError::Output(e.to_string()))?,
@@ -1114,15 +1163,15 @@ fn write_failure(dir: &Path, error: &RunError, run: &DrumRun) -> Result<(), RunE
 }
 
 /// The drum's outputs besides its summary: `field.csv`, `profile.csv`, `field.png`,
-/// `profile.png`.
-fn write_outputs(
+/// `profile.png`, of `drum` turning at `omega_z` (rad/s about +z).
+pub(crate) fn write_outputs(
     dir: &Path,
     analysis: &DrumAnalysis,
     field: &FieldGrid,
     drum: &DrumScene,
+    omega_z: Real,
 ) -> Result<(), RunError> {
     std::fs::create_dir_all(dir).map_err(io_error(dir))?;
-    let omega_z = drum.omega_z();
     let path = dir.join("field.csv");
     scree_analysis::write_field_csv(&path, field, omega_z, drum.radius())
         .map_err(io_error(&path))?;
