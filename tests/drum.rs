@@ -187,9 +187,9 @@ fn small_drum_has_no_cataracting_and_keeps_every_particle_inside() {
         "solid fraction {flying} more than 4 d above the free surface"
     );
     // Inside the drum: no cell holding particles lies beyond the shell, farther than the
-    // coarse-graining kernel reaches (3 widths of d/2 past a centre at most R − d/2 from the
-    // axis) plus half a cell diagonal.
-    let reach = r - 0.5 * d + 1.5 * d + 0.5 * std::f64::consts::SQRT_2 * d;
+    // coarse-graining kernel reaches (3 widths of d/2 along x and along y, so 1.5·√2 d along a
+    // diagonal, past a centre at most R − d/2 from the axis) plus half a cell diagonal.
+    let reach = r - 0.5 * d + 2.0 * std::f64::consts::SQRT_2 * d;
     assert!(cells.iter().all(|c| c.0.hypot(c.1) <= reach || c.2 == 0.0));
 }
 

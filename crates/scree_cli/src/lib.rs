@@ -271,10 +271,12 @@ enum Command {
         snapshots: Vec<PathBuf>,
     },
     Sweep {
-        /// Study file (with a top-level `[study]` table).
-        study: PathBuf,
+        /// Study file (with a top-level `[study]` table); with `--gather DIR`, the one
+        /// `--emit slurm DIR` recorded when absent.
+        #[arg(required_unless_present = "gather")]
+        study: Option<PathBuf>,
         /// Output directory (default: out/<study name>/).
-        #[arg(long)]
+        #[arg(long, conflicts_with_all = ["gather", "emit"])]
         out: Option<PathBuf>,
         /// Runs at a time; each gets the threads / jobs worker threads.
         #[arg(long, default_value_t = 1)]
@@ -285,6 +287,18 @@ enum Command {
         /// Where every run steps: the CPU, the GPU, or a hardware GPU if there is one.
         #[arg(long, value_enum, default_value_t = BackendArg::Cpu)]
         backend: BackendArg,
+        /// Run only the seeds of case K (0-based, in the report's order): one task of a job
+        /// array; no table or report.
+        #[arg(long, value_name = "K", conflicts_with_all = ["gather", "emit"])]
+        task: Option<usize>,
+        /// Run nothing: write sweep.csv, the report and its figures from the runs in DIR (every
+        /// run must have ended).
+        #[arg(long, value_name = "DIR", conflicts_with = "emit")]
+        gather: Option<PathBuf>,
+        /// Write job scripts instead of running: `--emit slurm DIR` writes DIR/slurm/ with a job
+        /// array of one task per case, into DIR's case folders, and a gather job after it.
+        #[arg(long, num_args = 2, value_names = ["SCHEDULER", "DIR"])]
+        emit: Option<Vec<String>>,
     },
 }
 
@@ -503,15 +517,52 @@ fn run(cli: Cli) -> Result<(), CliError> {
             jobs,
             quiet,
             backend,
+            task,
+            gather,
+            emit,
         } => {
-            let study = scree_sweep::Study::load(&study)?;
+            let study_file = match (&study, &gather) {
+                (Some(s), _) => s.clone(),
+                (None, Some(dir)) => scree_sweep::slurm::study_of(dir)?,
+                (None, None) => unreachable!("clap requires the study without --gather"),
+            };
+            let study = scree_sweep::Study::load(&study_file)?;
+            let threads = threads.unwrap_or_else(rayon::current_num_threads);
+            if let Some(emit) = emit {
+                let (scheduler, dir) = (&emit[0], PathBuf::from(&emit[1]));
+                if scheduler != "slurm" {
+                    return Err(RunError::from(ConfigError::Invalid {
+                        key: "--emit".into(),
+                        message: format!(
+                            "`{scheduler}` is not a scheduler scree writes scripts for: `slurm`"
+                        ),
+                    })
+                    .into());
+                }
+                let exe = std::env::current_exe().map_err(|e| RunError::Output(e.to_string()))?;
+                let files = scree_sweep::slurm::emit(&study, &dir, &exe, threads)?;
+                for f in files {
+                    println!("{}", f.display());
+                }
+                return Ok(());
+            }
+            let scope = match (task, &gather) {
+                (Some(k), _) => scree_sweep::SweepScope::Case(k),
+                (None, Some(_)) => scree_sweep::SweepScope::Gather,
+                (None, None) => scree_sweep::SweepScope::All,
+            };
+            let out_dir = gather
+                .clone()
+                .or(out)
+                .unwrap_or_else(|| PathBuf::from("out").join(&study.name));
             let options = scree_sweep::SweepOptions {
-                out_dir: out.unwrap_or_else(|| PathBuf::from("out").join(&study.name)),
+                out_dir,
                 jobs,
-                threads: threads.unwrap_or_else(rayon::current_num_threads),
+                threads,
                 progress: !quiet,
                 stop: stop_on_signals()?,
                 backend: backend.into(),
+                scope,
             };
             let outcome = scree_sweep::sweep(&study, &options)?;
             let failed = outcome
@@ -519,9 +570,13 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 .iter()
                 .filter(|r| matches!(r.status, scree_sweep::RunStatus::Failed(_)))
                 .count();
+            let what = match scope {
+                scree_sweep::SweepScope::Case(k) => format!("task {k}"),
+                scree_sweep::SweepScope::Gather => "gathered".into(),
+                scree_sweep::SweepScope::All => format!("{} cases", outcome.rows.len()),
+            };
             println!(
-                "{} cases, {} runs ({} skipped, {failed} failed) in {:.1} s on {} job(s) of {} thread(s); results in {}",
-                outcome.rows.len(),
+                "{what}, {} runs ({} skipped, {failed} failed) in {:.1} s on {} job(s) of {} thread(s); results in {}",
                 outcome.runs.len(),
                 outcome.runs.iter().filter(|r| r.skipped).count(),
                 outcome.wall_time_s,

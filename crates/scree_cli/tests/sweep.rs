@@ -4,11 +4,14 @@
 //! and writes the same table as a sweep that ran straight through; `sweep.csv` has its columns
 //! and the reference differs from itself by zero; a study that changed under a finished sweep,
 //! and a case above the time-step guard that is not forced, are refused before anything runs.
+//! The same study emitted as a Slurm job array, its tasks run one by one with
+//! `SLURM_ARRAY_TASK_ID` set and then gathered, writes the same table as the local sweep.
 
 mod common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::sync::OnceLock;
 use std::time::Duration;
 
 use common::stop_with_sigterm_when;
@@ -88,6 +91,32 @@ fn table(out: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     (lines.next().unwrap(), lines.collect())
 }
 
+/// The columns docs/studies.md documents for `sweep.csv` (the first cells of its table, in
+/// order), `axis_<name>` standing for one column per axis of `axes`.
+fn documented_columns(axes: &[&str]) -> Vec<String> {
+    let doc = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/studies.md");
+    let text = std::fs::read_to_string(doc).unwrap();
+    let section = text
+        .split("## `sweep.csv`")
+        .nth(1)
+        .expect("a sweep.csv section");
+    let mut columns = Vec::new();
+    for line in section.lines().skip_while(|l| !l.starts_with("| `")) {
+        let Some(first) = line.strip_prefix("| ").and_then(|l| l.split(" | ").next()) else {
+            break;
+        };
+        for name in first.split(", ") {
+            let name = name.trim_matches('`');
+            if name == "axis_<name>" {
+                columns.extend(axes.iter().map(|a| format!("axis_{a}")));
+            } else {
+                columns.push(name.to_string());
+            }
+        }
+    }
+    columns
+}
+
 /// Columns that measure the machine rather than the physics.
 const TIMING: [&str; 4] = [
     "wall_time_s",
@@ -96,15 +125,39 @@ const TIMING: [&str; 4] = [
     "speedup",
 ];
 
+/// The tiny study swept straight through, once for the tests that compare against it.
+fn straight() -> &'static PathBuf {
+    static OUT: OnceLock<PathBuf> = OnceLock::new();
+    OUT.get_or_init(|| {
+        let dir = fresh_dir("sweep_straight");
+        let study = write_study(&dir, &study_text("3e-5"));
+        let out = dir.join("out");
+        let done = sweep(&study, &out).output().expect("scree starts");
+        assert!(done.status.success(), "{}", stderr(&done));
+        out
+    })
+}
+
+/// Asserts that two `sweep.csv` tables agree in every column but the timings.
+fn assert_same_tables(out: &Path, other: &Path) {
+    let (header, rows) = table(out);
+    let (other_header, other_rows) = table(other);
+    assert_eq!(header, other_header);
+    assert_eq!(rows.len(), other_rows.len());
+    for (row, other_row) in rows.iter().zip(&other_rows) {
+        for (k, name) in header.iter().enumerate() {
+            if !TIMING.contains(&name.as_str()) {
+                assert_eq!(row[k], other_row[k], "{}: `{name}` differs", row[0]);
+            }
+        }
+    }
+}
+
 #[test]
 fn a_tiny_sweep_interrupted_mid_case_resumes_to_the_same_table() {
     let dir = fresh_dir("sweep");
     let study = write_study(&dir, &study_text("3e-5"));
-    let straight_out = dir.join("straight");
-    let straight = std::thread::spawn({
-        let (study, out) = (study.clone(), straight_out.clone());
-        move || sweep(&study, &out).output().expect("scree starts")
-    });
+    let straight = std::thread::spawn(|| straight().clone());
 
     // Stopped in the sampling window of the second run (the reference's second seed).
     let out = dir.join("interrupted");
@@ -140,56 +193,15 @@ fn a_tiny_sweep_interrupted_mid_case_resumes_to_the_same_table() {
         "the finished run was run again"
     );
 
-    let straight = straight.join().unwrap();
-    assert!(straight.status.success(), "{}", stderr(&straight));
+    let straight_out = straight.join().unwrap();
+    assert_same_tables(&out, &straight_out);
     let (header, rows) = table(&out);
-    let (straight_header, straight_rows) = table(&straight_out);
-    assert_eq!(header, straight_header);
-    let expected = [
-        "case",
-        "axis_dt",
-        "axis_rolling",
-        "overrides",
-        "force",
-        "seeds",
-        "status",
-        "finished",
-        "threads",
-        "jobs",
-        "steps",
-        "simulated_time_s",
-        "wall_time_s",
-        "wall_s_per_simulated_s",
-        "particle_steps_per_s",
-        "speedup",
-        "angle_deg",
-        "angle_sd_deg",
-        "thickness_d",
-        "thickness_sd_d",
-        "surface_velocity_wr",
-        "surface_velocity_sd_wr",
-        "field_spread_pct",
-        "steady",
-        "bed_slips",
-        "d_angle_deg",
-        "noise_angle_deg",
-        "d_thickness_d",
-        "noise_thickness_d",
-        "d_surface_velocity_pct",
-        "noise_surface_velocity_pct",
-        "field_l2_pct",
-        "noise_field_l2_pct",
-    ];
-    assert_eq!(header, expected);
+    // Every column is documented in docs/studies.md, and every documented column is written.
+    assert_eq!(header, documented_columns(&["dt", "rolling"]));
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     let cases: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
     assert_eq!(cases, ["reference", "dt-coarse", "rolling-off"]);
-    for (row, straight_row) in rows.iter().zip(&straight_rows) {
-        for (k, name) in header.iter().enumerate() {
-            if !TIMING.contains(&name.as_str()) {
-                assert_eq!(row[k], straight_row[k], "{}: `{name}` differs", row[0]);
-            }
-        }
+    for row in &rows {
         assert_eq!(row[col("status")], "ok");
         assert_eq!((&*row[col("threads")], &*row[col("jobs")]), ("1", "1"));
     }
@@ -202,14 +214,23 @@ fn a_tiny_sweep_interrupted_mid_case_resumes_to_the_same_table() {
         "d_thickness_d",
         "d_surface_velocity_pct",
         "field_l2_pct",
+        "d_thickness_r",
+        "profile_rms_wr",
     ] {
         assert_eq!(reference[col(d)].parse::<f64>().unwrap(), 0.0, "{d}");
     }
+    assert_eq!(
+        reference[col("field_correlation")].parse::<f64>().unwrap(),
+        1.0
+    );
     for n in [
         "noise_angle_deg",
         "noise_thickness_d",
         "noise_surface_velocity_pct",
         "noise_field_l2_pct",
+        "noise_thickness_r",
+        "noise_profile_rms_wr",
+        "angle_se_deg",
     ] {
         assert!(reference[col(n)].parse::<f64>().unwrap() > 0.0, "{n}");
     }
@@ -225,8 +246,16 @@ fn a_tiny_sweep_interrupted_mid_case_resumes_to_the_same_table() {
 
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("| dt-coarse |") && report.contains("error_vs_cost.png"));
-    let png = std::fs::read(out.join("error_vs_cost.png")).unwrap();
-    assert_eq!(&png[1..4], b"PNG");
+    assert!(report.contains("## Sensitivity") && report.contains("| 1 | "));
+    for png in [
+        "error_vs_cost.png",
+        "sensitivity.png",
+        "profiles_dt.png",
+        "fields_rolling.png",
+    ] {
+        let bytes = std::fs::read(out.join(png)).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG", "{png}");
+    }
 
     // Swept a third time, nothing runs.
     let again = sweep(&study, &out).output().unwrap();
@@ -272,6 +301,72 @@ fn a_case_above_the_time_step_guard_must_be_forced() {
     let e = stderr(&refused);
     assert!(
         e.contains("study.reference_seeds") && e.contains("at least 3"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_sweep_emitted_as_a_slurm_array_and_gathered_writes_the_local_table() {
+    let dir = fresh_dir("sweep_slurm");
+    let study = write_study(&dir, &study_text("3e-5"));
+    let out = dir.join("cluster");
+    let emitted = scree()
+        .args(["--threads", "1", "sweep"])
+        .arg(&study)
+        .arg("--emit")
+        .arg("slurm")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(emitted.status.success(), "{}", stderr(&emitted));
+    let scripts = out.join("slurm");
+    let array = std::fs::read_to_string(scripts.join("sweep.sbatch")).unwrap();
+    for part in [
+        "#SBATCH --array=0-2",
+        "#SBATCH --requeue",
+        "#SBATCH --signal=B:TERM@300",
+        "scontrol requeue",
+    ] {
+        assert!(array.contains(part), "{part} in\n{array}");
+    }
+    let submit = std::fs::read_to_string(scripts.join("submit.sh")).unwrap();
+    assert!(submit.contains("--dependency=afterany:"), "{submit}");
+    // Each task as Slurm would start it, with this build's scree.
+    for task in 0..3 {
+        let run = Command::new("bash")
+            .arg(scripts.join("sweep.sbatch"))
+            .env("SLURM_ARRAY_TASK_ID", task.to_string())
+            .env("SCREE", env!("CARGO_BIN_EXE_scree"))
+            .output()
+            .unwrap();
+        assert!(run.status.success(), "task {task}: {}", stderr(&run));
+        assert!(!out.join("sweep.csv").exists(), "a task wrote the table");
+    }
+    let gather = Command::new("bash")
+        .arg(scripts.join("gather.sbatch"))
+        .env("SCREE", env!("CARGO_BIN_EXE_scree"))
+        .output()
+        .unwrap();
+    assert!(gather.status.success(), "{}", stderr(&gather));
+    assert_same_tables(&out, straight());
+    // A gather before every run has ended says which have not.
+    let early = dir.join("early");
+    let task = sweep(&study, &early)
+        .args(["--task", "1"])
+        .output()
+        .unwrap();
+    assert!(task.status.success(), "{}", stderr(&task));
+    let refused = scree()
+        .arg("sweep")
+        .arg(&study)
+        .arg("--gather")
+        .arg(&early)
+        .output()
+        .unwrap();
+    let e = stderr(&refused);
+    assert_eq!(refused.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("reference seed 1") && e.contains("have not ended"),
         "{e}"
     );
 }

@@ -50,6 +50,21 @@ pub struct SweepOptions {
     pub stop: Arc<AtomicUsize>,
     /// Where every run steps (`--backend`).
     pub backend: scree_config::Backend,
+    /// Which part of the sweep this process does.
+    pub scope: SweepScope,
+}
+
+/// Which part of a sweep one process does: all of it, one case's runs (a task of a job array),
+/// or only the table and report from the runs on disk.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SweepScope {
+    /// Run every case, then write the table and report.
+    #[default]
+    All,
+    /// Run the seeds of case `k` (in [`Study::cases`] order) only; no table or report.
+    Case(usize),
+    /// Run nothing: every run must have ended; write the table and report.
+    Gather,
 }
 
 /// How a run of a case ended.
@@ -125,7 +140,8 @@ impl Found {
 }
 
 /// Runs every case of `study` (see the module documentation) and writes `sweep.csv`,
-/// `report.md` and `error_vs_cost.png` to `options.out_dir`.
+/// `report.md` and its figures to `options.out_dir`; with [`SweepScope::Case`] runs one case
+/// only, with [`SweepScope::Gather`] only writes the table and report.
 pub fn sweep(study: &Study, options: &SweepOptions) -> Result<SweepOutcome, SweepError> {
     if options.jobs == 0 {
         return Err(SweepError::Output(
@@ -138,7 +154,34 @@ pub fn sweep(study: &Study, options: &SweepOptions) -> Result<SweepOutcome, Swee
         p.config.flags.backend = options.backend;
     }
     check_output_dir(&options.out_dir)?;
+    if let SweepScope::Case(k) = options.scope {
+        if k >= cases.len() {
+            return Err(SweepError::Output(format!(
+                "task {k} is out of range: the study has {} cases, tasks 0 to {}",
+                cases.len(),
+                cases.len() - 1
+            )));
+        }
+        plans.retain(|p| p.case == k);
+    }
     let found: Vec<Found> = plans.iter().map(found).collect::<Result<_, _>>()?;
+    if options.scope == SweepScope::Gather {
+        let open: Vec<String> = plans
+            .iter()
+            .zip(&found)
+            .filter(|(_, f)| f.ended().is_none())
+            .map(|(p, _)| format!("{} seed {}", cases[p.case].name, p.seed))
+            .collect();
+        if !open.is_empty() {
+            return Err(SweepError::Output(format!(
+                "cannot gather {}: {} of {} runs have not ended ({}); run their tasks first",
+                options.out_dir.display(),
+                open.len(),
+                plans.len(),
+                open.join(", ")
+            )));
+        }
+    }
     let threads_per_run = (options.threads / options.jobs).max(1);
     if options.jobs > options.threads {
         tracing::warn!(
@@ -175,7 +218,26 @@ pub fn sweep(study: &Study, options: &SweepOptions) -> Result<SweepOutcome, Swee
             skipped: f.ended().is_some(),
         })
         .collect();
-    let rows = case_rows(&cases, &runs, threads_per_run, options.jobs)?;
+    if let SweepScope::Case(_) = options.scope {
+        return Ok(SweepOutcome {
+            rows: Vec::new(),
+            runs,
+            wall_time_s,
+            threads_per_run,
+        });
+    }
+    // A gather ran nothing: its runs' threads are those their summaries record, one job each.
+    let (threads_per_run, jobs) = match options.scope {
+        SweepScope::Gather => (
+            plans
+                .iter()
+                .find_map(|p| read_summary(&p.dir))
+                .map_or(threads_per_run, |s| s.threads),
+            1,
+        ),
+        _ => (threads_per_run, options.jobs),
+    };
+    let rows = case_rows(&cases, &runs, threads_per_run, jobs)?;
     write_csv(&options.out_dir.join(CSV_FILE), study, &rows)?;
     report::write(&options.out_dir, study, &rows, &runs, wall_time_s)?;
     Ok(SweepOutcome {

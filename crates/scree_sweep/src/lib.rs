@@ -24,6 +24,7 @@ pub mod field;
 pub mod profile;
 pub mod report;
 pub mod similarity;
+pub mod slurm;
 pub mod study;
 pub mod table;
 
@@ -32,7 +33,9 @@ use std::path::PathBuf;
 use scree_core::ConfigError;
 use scree_engine::RunError;
 
-pub use execute::{PlannedRun, RunRecord, RunStatus, SweepOptions, SweepOutcome, plan, sweep};
+pub use execute::{
+    PlannedRun, RunRecord, RunStatus, SweepOptions, SweepOutcome, SweepScope, plan, sweep,
+};
 pub use field::Field;
 pub use profile::Profile;
 pub use study::{

@@ -303,12 +303,11 @@ impl SteadyState {
         };
         let per_revolution = ((period / spacing).round() as usize).max(1);
         let n = series.len();
+        // The revolution before: as much of it as was sampled (a sample short when the samples'
+        // steps do not line up with the start of full speed).
         let last = &series[n.saturating_sub(per_revolution)..];
-        let before = if n >= 2 * per_revolution {
-            &series[n - 2 * per_revolution..n - per_revolution]
-        } else {
-            &[]
-        };
+        let before =
+            &series[n.saturating_sub(2 * per_revolution)..n.saturating_sub(per_revolution)];
         let ke = |s: &[FlowSample]| mean(s.iter().map(|s| s.kinetic_energy));
         let angle = |s: &[FlowSample]| mean(s.iter().filter_map(|s| s.angle_deg));
         let (ke_last, ke_before) = (ke(last), ke(before));
@@ -328,9 +327,11 @@ impl SteadyState {
     }
 }
 
-/// Standard errors of the summary's metrics by block averaging: the window's sub-windows
-/// analysed one by one, the sample standard deviation of their metrics over √(blocks).
-/// Consecutive blocks of one run are correlated, so these understate the seed-to-seed spread.
+/// Standard errors of the summary's flow metrics by block averaging (the angle, thickness,
+/// surface velocity, flux balance and passive-bed error; the others describe the setup or the
+/// whole window): the window's sub-windows analysed one by one, the sample standard deviation
+/// of their metrics over √(blocks). Consecutive blocks of one run are correlated, so these
+/// understate the seed-to-seed spread.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct BlockErrors {
     /// Sub-windows of the sampling window.
@@ -343,6 +344,12 @@ pub struct BlockErrors {
     pub thickness_d: Option<Real>,
     /// Standard error of the surface velocity, in ωR.
     pub surface_velocity_wr: Option<Real>,
+    /// Standard error of the flux balance's relative difference, dimensionless.
+    #[serde(default)]
+    pub flux_balance_rel: Option<Real>,
+    /// Standard error of the passive bed's mean deviation from rigid rotation, dimensionless.
+    #[serde(default)]
+    pub passive_solid_body_error: Option<Real>,
 }
 
 impl BlockErrors {
@@ -361,18 +368,22 @@ impl BlockErrors {
             .filter_map(|b| scree_analysis::analyse(b, omega_z, radius, d, settings).ok())
             .collect();
         let n = metrics.len();
-        let error = |f: &dyn Fn(&scree_analysis::DrumMetrics) -> Real| {
-            let m = mean(metrics.iter().map(f)).filter(|_| n >= 2)?;
-            let var = metrics.iter().map(|x| (f(x) - m).powi(2)).sum::<Real>() / (n - 1) as Real;
+        let error = |f: &dyn Fn(&scree_analysis::DrumMetrics) -> Option<Real>| {
+            let values: Option<Vec<Real>> = metrics.iter().map(f).collect();
+            let values = values.filter(|v| v.len() >= 2)?;
+            let m = mean(values.iter().copied())?;
+            let var = values.iter().map(|x| (x - m).powi(2)).sum::<Real>() / (n - 1) as Real;
             Some((var / n as Real).sqrt())
         };
         let wall_speed = omega_z.abs() * radius;
         Self {
             blocks: blocks.len(),
             analysed: n,
-            angle_deg: error(&|m| m.dynamic_angle_of_repose_deg),
-            thickness_d: error(&|m| m.flowing_layer_thickness_diameters),
-            surface_velocity_wr: error(&|m| m.max_surface_velocity_m_s / wall_speed),
+            angle_deg: error(&|m| Some(m.dynamic_angle_of_repose_deg)),
+            thickness_d: error(&|m| Some(m.flowing_layer_thickness_diameters)),
+            surface_velocity_wr: error(&|m| Some(m.max_surface_velocity_m_s / wall_speed)),
+            flux_balance_rel: error(&|m| Some(m.flux_balance_rel)),
+            passive_solid_body_error: error(&|m| m.passive_solid_body_error),
         }
     }
 }
