@@ -116,7 +116,8 @@ fn the_speed_accuracy_study_varies_one_knob_at_a_time_from_the_paper() {
 
 /// The similarity study's size axis holds the Froude number and the fill: every case's ω and
 /// particle count follow from its drum and spheres as the paper's Table 1 has them (6832, 543
-/// and 184,608 spheres; 27.6 to 40 rpm), and every drum's field grid is the same in x/R.
+/// and 184,608 spheres; 27.6 to 40 rpm), and every drum's field grid is the same in x/R. The
+/// reduced size and material studies share their reference, run for run.
 #[test]
 fn the_similarity_size_study_derives_speed_and_count_per_case() {
     use scree_scene_drum::DrumScene;
@@ -153,10 +154,26 @@ fn the_similarity_size_study_derives_speed_and_count_per_case() {
                 _ => 32.66,
             };
             assert!(rel(rpm, paper_rpm) < 0.002, "{file} {name}: {rpm} rpm");
-            // Cells of D/50 and a kernel of D/100 in every drum.
-            let cell = config.sampling.cell_size.unwrap();
+            // Cells of D/50 and a kernel of D/100 in every drum (the defaults, d and d/2, in the
+            // reference).
+            let d = config.particles.mean_diameter();
+            let cell = config.sampling.cell_size.unwrap_or(d);
             assert!(rel(cell, drum.diameter / 50.0) < 1e-12, "{file} {name}");
-            assert!(rel(config.sampling.kernel_width.unwrap(), drum.diameter / 100.0) < 1e-12);
+            let width = config.sampling.kernel_width.unwrap_or(0.5 * d);
+            assert!(rel(width, drum.diameter / 100.0) < 1e-12, "{file} {name}");
         }
     }
+    let reference_runs = |file: &str| {
+        let study = Study::load(&configs_dir().join(file)).unwrap();
+        let cases = study.cases();
+        let runs = plan(&study, &cases, Path::new("unused")).unwrap();
+        runs.into_iter()
+            .filter(|r| cases[r.case].reference)
+            .map(|r| (r.seed, serde_json::to_value(&r.config).unwrap()))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(
+        reference_runs("paper/similarity-size-reduced.toml"),
+        reference_runs("paper/similarity-material-reduced.toml")
+    );
 }
