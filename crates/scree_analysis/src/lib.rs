@@ -20,6 +20,7 @@
 //! - [`write_particles_vtp`]: particle snapshots for ParaView; [`read_particles_vtp`] and
 //!   [`read_dump_frame`] (LAMMPS/LIGGGHTS text dumps) read snapshots back, in the drum's frame
 //!   ([`FrameAxes`]), for `scree analyse`.
+//! - [`Stat`]: the mean and sample standard deviation of a metric over seeds or blocks.
 //! - Output: [`write_field_csv`] (and [`read_field_csv`], its reader), [`write_profile_csv`],
 //!   [`write_metrics_json`] (atomic writes), [`plot_field_png`], [`plot_profile_png`] (plotters
 //!   bitmap backend; text in DejaVu Sans, embedded, so no system font is needed; other PNGs draw
@@ -34,6 +35,7 @@ mod plot;
 mod profile;
 mod reader;
 mod snapshot;
+mod stat;
 mod surface;
 
 pub use error::AnalysisError;
@@ -60,4 +62,5 @@ pub use reader::{
     vtp_step,
 };
 pub use snapshot::write_particles_vtp;
+pub use stat::Stat;
 pub use surface::{DEFAULT_SURFACE_THRESHOLD, FreeSurface, SurfaceFit, fit_surface};

@@ -25,7 +25,7 @@ fn n3(v: Option<Real>) -> String {
 }
 
 /// A mean with its spread: `33.1 ± 0.4`.
-fn stat(s: Option<Stat>) -> String {
+pub(crate) fn stat(s: Option<Stat>) -> String {
     match s {
         None => "-".into(),
         Some(Stat { mean, sd: None }) => format_number(mean),

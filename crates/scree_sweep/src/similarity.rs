@@ -345,13 +345,7 @@ pub fn report_section(study: &Study, rows: &[CaseRow]) -> String {
     for r in rows {
         let d = &r.diff;
         let with_se = |stat: Option<crate::table::Stat>, se: Option<Real>| {
-            let mut t = match stat {
-                None => "-".to_string(),
-                Some(st) => match st.sd {
-                    Some(sd) => format!("{} ± {}", format_number(st.mean), format_number(sd)),
-                    None => format_number(st.mean),
-                },
-            };
+            let mut t = crate::report::stat(stat);
             if let Some(se) = se {
                 let _ = write!(t, " [{}]", format_number(se));
             }

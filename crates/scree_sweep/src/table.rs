@@ -18,6 +18,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+pub use scree_analysis::Stat;
 use scree_core::Real;
 use scree_scene_drum::run::DrumSummary;
 
@@ -26,30 +27,6 @@ use crate::{Case, Field, Profile, RunRecord, RunStatus, Study, SweepError};
 
 /// File name of the table in the sweep's folder.
 pub const CSV_FILE: &str = "sweep.csv";
-
-/// A metric over a case's seeds.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Stat {
-    /// Mean over the seeds, in the metric's unit.
-    pub mean: Real,
-    /// Sample standard deviation over the seeds, in the metric's unit (`None` for one seed).
-    pub sd: Option<Real>,
-}
-
-impl Stat {
-    /// The mean and sample standard deviation of the finite `values`; `None` without any.
-    pub fn of(values: impl IntoIterator<Item = Real>) -> Option<Self> {
-        let v: Vec<Real> = values.into_iter().filter(|x| x.is_finite()).collect();
-        if v.is_empty() {
-            return None;
-        }
-        let n = v.len() as Real;
-        let mean = v.iter().sum::<Real>() / n;
-        let sd = (v.len() > 1)
-            .then(|| (v.iter().map(|x| (x - mean).powi(2)).sum::<Real>() / (n - 1.0)).sqrt());
-        Some(Self { mean, sd })
-    }
-}
 
 /// What a case cost, as means over its finished seeds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -467,14 +444,6 @@ pub fn write_csv(path: &Path, study: &Study, rows: &[CaseRow]) -> Result<(), Swe
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_spread_is_the_sample_standard_deviation() {
-        let s = Stat::of([1.0, 2.0, 3.0]).unwrap();
-        assert_eq!((s.mean, s.sd), (2.0, Some(1.0)));
-        assert_eq!(Stat::of([4.0]).unwrap().sd, None);
-        assert_eq!(Stat::of([Real::NAN]), None);
-    }
 
     #[test]
     fn fields_with_commas_or_quotes_are_quoted() {

@@ -19,7 +19,9 @@ use std::time::Instant;
 
 use bevy_ecs::prelude::*;
 use indicatif::{ProgressBar, ProgressStyle};
-use scree_analysis::{AnalysisSettings, DrumAnalysis, FieldGrid, Kernel, LagBin, analyse_full};
+use scree_analysis::{
+    AnalysisSettings, DrumAnalysis, FieldGrid, Kernel, LagBin, Stat, analyse_full,
+};
 use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
 use scree_core::{Particles, Real, SimClock, Vec3, format_number, format_vector};
@@ -285,11 +287,6 @@ pub const STEADY_KE_TOLERANCE: Real = 0.02;
 /// flow, degrees.
 pub const STEADY_ANGLE_TOLERANCE_DEG: Real = 0.5;
 
-fn mean(values: impl Iterator<Item = Real>) -> Option<Real> {
-    let (s, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
-    (n > 0).then(|| s / n as Real)
-}
-
 impl SteadyState {
     /// Compares the last revolution (of `period`, s) of `series` with the one before it. A
     /// revolution is as many samples as their mean spacing fits into a period, so that the
@@ -308,8 +305,9 @@ impl SteadyState {
         let last = &series[n.saturating_sub(per_revolution)..];
         let before =
             &series[n.saturating_sub(2 * per_revolution)..n.saturating_sub(per_revolution)];
-        let ke = |s: &[FlowSample]| mean(s.iter().map(|s| s.kinetic_energy));
-        let angle = |s: &[FlowSample]| mean(s.iter().filter_map(|s| s.angle_deg));
+        let mean = |values: Vec<Real>| Stat::of(values).map(|s| s.mean);
+        let ke = |s: &[FlowSample]| mean(s.iter().map(|s| s.kinetic_energy).collect());
+        let angle = |s: &[FlowSample]| mean(s.iter().filter_map(|s| s.angle_deg).collect());
         let (ke_last, ke_before) = (ke(last), ke(before));
         let (angle_last, angle_before) = (angle(last), angle(before));
         let ke_change = ke_last.zip(ke_before).map(|(a, b)| ((a - b) / b).abs());
@@ -368,12 +366,10 @@ impl BlockErrors {
             .filter_map(|b| scree_analysis::analyse(b, omega_z, radius, d, settings).ok())
             .collect();
         let n = metrics.len();
+        // Every analysed block's value, or none: the sample standard deviation over √n.
         let error = |f: &dyn Fn(&scree_analysis::DrumMetrics) -> Option<Real>| {
             let values: Option<Vec<Real>> = metrics.iter().map(f).collect();
-            let values = values.filter(|v| v.len() >= 2)?;
-            let m = mean(values.iter().copied())?;
-            let var = values.iter().map(|x| (x - m).powi(2)).sum::<Real>() / (n - 1) as Real;
-            Some((var / n as Real).sqrt())
+            Some(Stat::of(values?)?.sd? / (n as Real).sqrt())
         };
         let wall_speed = omega_z.abs() * radius;
         Self {
@@ -627,8 +623,6 @@ pub struct DrumProgress {
     pub phase_steps: u64,
     /// The settled bed (from the end of the settle phase on).
     pub settled: Option<SettledBed>,
-    /// Simulated time at which the sampling window opened, s (from then on).
-    pub window_start: Option<Real>,
     /// Wall-clock time spent stepping, over every session of the run, s.
     pub wall_time: Real,
 }
@@ -860,7 +854,6 @@ impl<'a> DrumRun<'a> {
             }
             DrumPhase::Approach => {
                 let t = self.sim.clock().time;
-                self.progress_mut().window_start = Some(t);
                 let duration = self.config.run.sample_revolutions * self.drum.period();
                 let blocks = self.config.sampling.block_count();
                 self.sim
@@ -956,9 +949,9 @@ impl<'a> DrumRun<'a> {
         let progress = self.progress();
         let missing = |what: &str| RunError::Output(format!("the run has no {what} yet"));
         let settled = progress.settled.ok_or_else(|| missing("settled bed"))?;
-        progress
-            .window_start
-            .ok_or_else(|| missing("sampling window"))?;
+        if !self.sim.world.resource::<DrumSampler>().averaging {
+            return Err(missing("sampling window"));
+        }
         let clock = self.sim.clock();
         let simulated = self.sim.particles().len();
         let particles = self.sim.particles().free_count();
