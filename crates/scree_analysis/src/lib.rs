@@ -18,7 +18,7 @@
 //! - [`analyse`] → [`DrumMetrics`]: all of the above in one call; [`AnalysisError`] says what
 //!   failed.
 //! - [`write_particles_vtp`]: particle snapshots for ParaView; [`read_particles_vtp`] and
-//!   [`read_dump_frame`] (LAMMPS/LIGGGHTS text dumps) read snapshots back, in the drum's frame
+//!   [`DumpReader`] (LAMMPS/LIGGGHTS text dumps) read snapshots back, in the drum's frame
 //!   ([`FrameAxes`]), for `scree analyse`.
 //! - [`Stat`]: the mean and sample standard deviation of a metric over seeds or blocks.
 //! - Output: [`write_field_csv`] (and [`read_field_csv`], its reader), [`write_profile_csv`],
@@ -58,8 +58,7 @@ pub use profile::{
     CentreLine, CentreLineProfile, FLUX_SUBSTEP, FluxBalance, ProfilePoint, flux_balance,
 };
 pub use reader::{
-    Axis, FrameAxes, FrameSource, SnapshotFrame, dump_steps, read_dump_frame, read_particles_vtp,
-    vtp_step,
+    Axis, DumpReader, FrameAxes, FrameSource, dump_steps, read_particles_vtp, vtp_step,
 };
 pub use snapshot::write_particles_vtp;
 pub use stat::Stat;

@@ -65,22 +65,11 @@ impl Default for FrameAxes {
     }
 }
 
-/// One saved state: its simulated time and the free spheres, in the drum's frame.
-#[derive(Debug, Clone)]
-pub struct SnapshotFrame {
-    /// Simulated time, s.
-    pub time: Real,
-    /// The free spheres (kinematic ones are left out), SI units.
-    pub particles: Particles,
-}
-
-/// Where a frame comes from: a file, and the frame's index within it.
+/// Where a frame comes from: a file, and the frame's step in it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrameSource {
     /// The file.
     pub path: PathBuf,
-    /// Index of the frame in the file (0 for a `.vtp`).
-    pub index: usize,
     /// Step of the frame (from the file name of a scree `.vtp`, the TIMESTEP of a dump).
     pub step: u64,
 }
@@ -236,68 +225,89 @@ pub fn dump_steps(path: &Path) -> io::Result<Vec<u64>> {
     Ok(steps)
 }
 
-/// Reads frame `index` of a LAMMPS/LIGGGHTS text dump: columns by their names in the
-/// `ITEM: ATOMS` line (x y z vx vy vz, and radius and omegax omegay omegaz where present;
-/// `radius` (m) stands in for a missing radius column), mapped by `axes`; `density` (kg/m³)
-/// gives the masses.
-pub fn read_dump_frame(
-    path: &Path,
-    index: usize,
-    axes: FrameAxes,
-    radius: Real,
-    density: Real,
-) -> io::Result<Particles> {
-    let file = std::fs::File::open(path)?;
-    let mut lines = BufReader::new(file).lines();
-    let mut frame = 0usize;
-    let mut atoms: Option<usize> = None;
-    while let Some(line) = lines.next() {
-        let line = line?;
-        let line = line.trim();
-        if line == "ITEM: NUMBER OF ATOMS" {
-            let value = lines.next().transpose()?.unwrap_or_default();
-            atoms = value.trim().parse().ok();
-        } else if let Some(header) = line.strip_prefix("ITEM: ATOMS") {
-            if frame < index {
-                frame += 1;
-                continue;
-            }
-            let n = atoms.ok_or_else(|| bad_data(path, "ATOMS before NUMBER OF ATOMS"))?;
-            let columns = DumpColumns::parse(path, header)?;
-            let mut particles = Particles::default();
-            for row in 0..n {
-                let text = lines.next().transpose()?.ok_or_else(|| {
-                    bad_data(path, format!("frame {index} ends at atom {row} of {n}"))
-                })?;
-                let values: Vec<Real> = text
-                    .split_whitespace()
-                    .map(|t| t.parse::<Real>())
-                    .collect::<Result<_, _>>()
-                    .map_err(|_| bad_data(path, format!("atom line `{text}` is not numbers")))?;
-                if values.len() < columns.count {
-                    return Err(bad_data(
-                        path,
-                        format!(
-                            "atom line `{text}` has {} of {} columns",
-                            values.len(),
-                            columns.count
-                        ),
-                    ));
-                }
-                let v3 = |c: [usize; 3]| Vec3::new(values[c[0]], values[c[1]], values[c[2]]);
-                particles.push(ParticleInit {
-                    position: axes.to_drum(v3(columns.position)),
-                    velocity: axes.to_drum(v3(columns.velocity)),
-                    angular_velocity: columns.spin.map_or(Vec3::ZERO, |c| axes.to_drum(v3(c))),
-                    radius: columns.radius.map_or(radius, |c| values[c]),
-                    density,
-                });
-            }
-            return Ok(particles);
-        }
+/// A LAMMPS/LIGGGHTS text dump, read frame by frame in file order.
+pub struct DumpReader {
+    path: PathBuf,
+    lines: io::Lines<BufReader<std::fs::File>>,
+}
+
+impl DumpReader {
+    /// Opens the dump at `path`.
+    pub fn open(path: &Path) -> io::Result<Self> {
+        Ok(Self {
+            path: path.to_path_buf(),
+            lines: BufReader::new(std::fs::File::open(path)?).lines(),
+        })
     }
-    Err(bad_data(
-        path,
-        format!("has {frame} frames, not frame {index}"),
-    ))
+
+    /// The dump's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The next frame's TIMESTEP and spheres, `None` at the end of the file: columns by their
+    /// names in the `ITEM: ATOMS` line (x y z vx vy vz, and radius and omegax omegay omegaz
+    /// where present; `radius` (m) stands in for a missing radius column), mapped by `axes`;
+    /// `density` (kg/m³) gives the masses.
+    pub fn next_frame(
+        &mut self,
+        axes: FrameAxes,
+        radius: Real,
+        density: Real,
+    ) -> io::Result<Option<(u64, Particles)>> {
+        let path = self.path.clone();
+        let mut step: Option<u64> = None;
+        let mut atoms: Option<usize> = None;
+        while let Some(line) = self.lines.next() {
+            let line = line?;
+            let line = line.trim();
+            if line == "ITEM: TIMESTEP" {
+                let value = self.lines.next().transpose()?.unwrap_or_default();
+                step =
+                    Some(value.trim().parse().map_err(|_| {
+                        bad_data(&path, format!("TIMESTEP `{value}` is not a step"))
+                    })?);
+            } else if line == "ITEM: NUMBER OF ATOMS" {
+                let value = self.lines.next().transpose()?.unwrap_or_default();
+                atoms = value.trim().parse().ok();
+            } else if let Some(header) = line.strip_prefix("ITEM: ATOMS") {
+                let step = step.ok_or_else(|| bad_data(&path, "ATOMS before TIMESTEP"))?;
+                let n = atoms.ok_or_else(|| bad_data(&path, "ATOMS before NUMBER OF ATOMS"))?;
+                let columns = DumpColumns::parse(&path, header)?;
+                let mut particles = Particles::default();
+                for row in 0..n {
+                    let text = self.lines.next().transpose()?.ok_or_else(|| {
+                        bad_data(&path, format!("step {step} ends at atom {row} of {n}"))
+                    })?;
+                    let values: Vec<Real> = text
+                        .split_whitespace()
+                        .map(|t| t.parse::<Real>())
+                        .collect::<Result<_, _>>()
+                        .map_err(|_| {
+                            bad_data(&path, format!("atom line `{text}` is not numbers"))
+                        })?;
+                    if values.len() < columns.count {
+                        return Err(bad_data(
+                            &path,
+                            format!(
+                                "atom line `{text}` has {} of {} columns",
+                                values.len(),
+                                columns.count
+                            ),
+                        ));
+                    }
+                    let v3 = |c: [usize; 3]| Vec3::new(values[c[0]], values[c[1]], values[c[2]]);
+                    particles.push(ParticleInit {
+                        position: axes.to_drum(v3(columns.position)),
+                        velocity: axes.to_drum(v3(columns.velocity)),
+                        angular_velocity: columns.spin.map_or(Vec3::ZERO, |c| axes.to_drum(v3(c))),
+                        radius: columns.radius.map_or(radius, |c| values[c]),
+                        density,
+                    });
+                }
+                return Ok(Some((step, particles)));
+            }
+        }
+        Ok(None)
+    }
 }

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use scree_analysis::{FrameAxes, FrameSource, read_dump_frame, read_particles_vtp};
+use scree_analysis::{DumpReader, FrameAxes, FrameSource, read_particles_vtp};
 use scree_config::SceneConfig;
 use scree_core::{Particles, Real, format_number};
 use scree_engine::{RunError, io_error};
@@ -102,11 +102,10 @@ fn plan(request: &AnalyseRequest, config: &SceneConfig) -> Result<Vec<PlannedFra
             SnapshotFormat::Vtp => vec![scree_analysis::vtp_step(path).map_err(io_error(path))?],
             SnapshotFormat::Lammps => scree_analysis::dump_steps(path).map_err(io_error(path))?,
         };
-        for (index, step) in steps.into_iter().enumerate() {
+        for step in steps {
             frames.push(PlannedFrame {
                 source: FrameSource {
                     path: path.clone(),
-                    index,
                     step,
                 },
                 time: step as Real * dt,
@@ -130,24 +129,41 @@ fn plan(request: &AnalyseRequest, config: &SceneConfig) -> Result<Vec<PlannedFra
     Ok(frames)
 }
 
-fn read(
-    frame: &PlannedFrame,
-    request: &AnalyseRequest,
-    config: &SceneConfig,
-) -> Result<Particles, RunError> {
-    let path = &frame.source.path;
-    let density = config.particles.density;
-    match request.format {
-        SnapshotFormat::Vtp => read_particles_vtp(path, request.axes, density),
-        SnapshotFormat::Lammps => read_dump_frame(
-            path,
-            frame.source.index,
-            request.axes,
-            0.5 * config.particles.mean_diameter(),
-            density,
-        ),
+/// Reads the frames of a plan in order: a `.vtp` file each, or the next frame of the dump being
+/// read (each dump is read once, front to back).
+struct FrameReader<'a> {
+    request: &'a AnalyseRequest,
+    config: &'a SceneConfig,
+    dump: Option<DumpReader>,
+}
+
+impl FrameReader<'_> {
+    /// The spheres of `frame`, the next frame of the plan.
+    fn read(&mut self, frame: &PlannedFrame) -> Result<Particles, RunError> {
+        let path = &frame.source.path;
+        let (axes, density) = (self.request.axes, self.config.particles.density);
+        match self.request.format {
+            SnapshotFormat::Vtp => read_particles_vtp(path, axes, density).map_err(io_error(path)),
+            SnapshotFormat::Lammps => {
+                if self.dump.as_ref().is_none_or(|d| d.path() != path) {
+                    self.dump = Some(DumpReader::open(path).map_err(io_error(path))?);
+                }
+                let dump = self.dump.as_mut().expect("opened above");
+                let radius = 0.5 * self.config.particles.mean_diameter();
+                match dump
+                    .next_frame(axes, radius, density)
+                    .map_err(io_error(path))?
+                {
+                    Some((step, particles)) if step == frame.source.step => Ok(particles),
+                    _ => Err(input_error(format!(
+                        "{}: the frame of step {} changed since the file was first read",
+                        path.display(),
+                        frame.source.step
+                    ))),
+                }
+            }
+        }
     }
-    .map_err(io_error(path))
 }
 
 /// Analyses the snapshots of `request` as frames of `drum` (the scene of `config`), writes
@@ -185,29 +201,30 @@ pub fn analyse_snapshots(
     }
     let settings = DrumAnalysisSettings::of(config).0;
     let mut sampler = DrumSampler::new(drum, config);
-    let in_window = frames
-        .iter()
-        .find(|f| f.time > start)
-        .expect("a frame in the window");
-    let omega = drum.omega();
-    let (sense, omega_z) = detect_sense(
-        &sampler,
-        &read(in_window, request, config)?,
-        &settings,
-        in_window,
-    )?;
-    let omega_z = omega_z * omega;
+    let mut reader = FrameReader {
+        request,
+        config,
+        dump: None,
+    };
+    // The sampler uses the rotation only in the window; its sense is read from the first frame
+    // there.
+    let mut rotation: Option<(RotationSense, Real)> = None;
     let mut count = 0;
     let mut particles = 0;
     for frame in frames.iter().filter(|f| f.time <= end) {
-        let p = read(frame, request, config)?;
+        let p = reader.read(frame)?;
         if frame.time > start && !sampler.averaging {
+            let (sense, sign) = detect_sense(&sampler, &p, &settings, frame)?;
+            rotation = Some((sense, sign * drum.omega()));
             sampler.open_window(start, end - start, config.sampling.block_count());
         }
+        let omega_z = rotation.map_or(0.0, |r| r.1);
         sampler.record(&p, frame.time, omega_z, &settings);
         particles = p.free_count();
         count += 1;
     }
+    let (sense, omega_z) =
+        rotation.ok_or_else(|| input_error("no snapshot in the window".into()))?;
     let (flow, analysis) = FlowSummary::of(drum, config, &sampler, &settings, omega_z, particles)?;
     let out = &request.out_dir;
     write_outputs(out, &analysis, &sampler.field, drum, omega_z)?;
