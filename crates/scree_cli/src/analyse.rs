@@ -5,8 +5,10 @@ use std::path::{Path, PathBuf};
 
 use scree_analysis::{Axis, FrameAxes};
 use scree_config::SceneConfig;
-use scree_core::{ConfigError, Real};
+use scree_core::Real;
 use scree_engine::RunError;
+
+use crate::invalid;
 use scree_scene_drum::DrumScene;
 use scree_scene_drum::analyse::{AnalyseRequest, SnapshotFormat, SnapshotSummary, vtp_series};
 
@@ -49,14 +51,6 @@ pub(crate) struct AnalyseArgs<'a> {
     pub window: Option<&'a str>,
     pub out: &'a Path,
     pub snapshots: &'a [PathBuf],
-}
-
-fn invalid(key: &str, message: String) -> RunError {
-    ConfigError::Invalid {
-        key: key.into(),
-        message,
-    }
-    .into()
 }
 
 /// `START:END` in seconds.

@@ -302,6 +302,15 @@ enum Command {
     },
 }
 
+/// A command-line argument out of range: the error names it (`key`) and says why.
+fn invalid(key: &str, message: String) -> RunError {
+    ConfigError::Invalid {
+        key: key.into(),
+        message,
+    }
+    .into()
+}
+
 /// Prints a report as pretty JSON or as text.
 fn print_report<R: serde::Serialize + std::fmt::Debug>(
     report: &R,
@@ -531,12 +540,12 @@ fn run(cli: Cli) -> Result<(), CliError> {
             if let Some(emit) = emit {
                 let (scheduler, dir) = (&emit[0], PathBuf::from(&emit[1]));
                 if scheduler != "slurm" {
-                    return Err(RunError::from(ConfigError::Invalid {
-                        key: "--emit".into(),
-                        message: format!(
+                    return Err(invalid(
+                        "--emit",
+                        format!(
                             "`{scheduler}` is not a scheduler scree writes scripts for: `slurm`"
                         ),
-                    })
+                    )
                     .into());
                 }
                 let exe = std::env::current_exe().map_err(|e| RunError::Output(e.to_string()))?;
