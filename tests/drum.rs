@@ -55,6 +55,7 @@ fn the_largest_paper_drum_fills_without_overlaps() {
     // Every candidate pair at zero skin is an overlap.
     let bp = BroadphaseConfig {
         skin: 1e-9,
+        adaptive_skin: false,
         sort_every: 0,
         periodic: PeriodicBox::NONE,
     };

@@ -23,7 +23,7 @@ mod tests;
 use bevy_ecs::prelude::*;
 use scree_core::{Particles, StepSchedule, StepSystems};
 
-pub use list::{NO_PAIR, NeighborList};
+pub use list::{MIN_ADAPTIVE_SKIN_FRACTION, NO_PAIR, NeighborList, REBUILD_COST_IN_PAIR_STEPS};
 pub use settings::{
     BroadphaseConfig, BroadphaseSettings, DEFAULT_SKIN_FRACTION, DEFAULT_SORT_EVERY, PeriodicBox,
 };

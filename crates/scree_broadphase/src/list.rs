@@ -64,15 +64,42 @@ pub struct NeighborList {
     reference: Vec<Vec4>,
     /// Stable ids per slot at the last rebuild.
     ids_at_build: Vec<u32>,
-    /// Skin of the last rebuild, m.
+    /// Skin of the last rebuild, m: with an adaptive skin, also where the next one starts from.
     built_skin: Real,
     /// Forces a rebuild on the next update.
     stale: bool,
+    /// Steps since the last rebuild (count): the rebuild interval the adaptive skin weighs.
+    #[serde(default)]
+    steps_since_build: u64,
+    /// Listed pairs that did not touch at the last rebuild (count): what the skin costs a step.
+    #[serde(default)]
+    apart_at_build: u64,
+    /// True when the next rebuild may adapt the skin: set by [`NeighborList::update`] when a
+    /// particle moved out of the skin, false after a forced rebuild (first, invalidated,
+    /// particles added or removed), whose interval says nothing of the flow.
+    #[serde(default)]
+    adapt_on_rebuild: bool,
 }
+
+/// Cost of rebuilding the list, per particle, in units of what one listed pair that does not
+/// touch costs a step (its distance test and zero loads), dimensionless. Measured on the base
+/// drum (6832 spheres, 2-core Intel Xeon, `docs/performance.md`): on one thread a rebuild took
+/// 3 to 4.5 ms, a listed pair apart 17 to 27 ns a step, hence 16 to 39; a rebuild's counting
+/// sorts run on one thread where the pair loop runs on all, so the figure leans high. The
+/// optimum it sets is flat: the skin goes as its square root.
+pub const REBUILD_COST_IN_PAIR_STEPS: Real = 50.0;
+
+/// The smallest adaptive skin, as a fraction of the configured one (dimensionless).
+pub const MIN_ADAPTIVE_SKIN_FRACTION: Real = 1.0 / 40.0;
+
+/// The most an adaptive skin changes at one rebuild (factor, dimensionless).
+const MAX_SKIN_CHANGE: Real = 4.0;
 
 /// The rows of `ROW_CHUNK` consecutive slots.
 struct RowChunk {
     count: Vec<u32>,
+    /// Listed pairs of these rows that do not touch.
+    apart: u64,
     j: Vec<u32>,
     shift: Vec<Vec3>,
 }
@@ -148,11 +175,17 @@ impl NeighborList {
         self.stale = true;
     }
 
+    /// A rebuild whatever the particles did: on the first call, after
+    /// [`NeighborList::invalidate`], or when the particle count changed.
+    fn must_rebuild(&self, particles: &Particles) -> bool {
+        self.stale || self.rebuilds == 0 || particles.len() != self.reference.len()
+    }
+
     /// True when the list must be rebuilt: on the first call, after [`NeighborList::invalidate`],
     /// when the particle count or the slot order changed, or when some particle moved more than
     /// half the skin (its radius growth counted as movement) since the last rebuild.
     pub fn needs_rebuild(&self, particles: &Particles) -> bool {
-        if self.stale || self.rebuilds == 0 || particles.len() != self.reference.len() {
+        if self.must_rebuild(particles) {
             return true;
         }
         let half = 0.5 * self.built_skin;
@@ -171,17 +204,55 @@ impl NeighborList {
             })
     }
 
-    /// Rebuilds when [`NeighborList::needs_rebuild`] says so, else clears
+    /// Rebuilds when [`NeighborList::needs_rebuild`] says so or a fixed skin is not the one the
+    /// list was built with (a state resumed with another skin), else clears
     /// [`NeighborList::rebuilt`] and [`NeighborList::last_order`]. Returns whether it rebuilt.
     pub fn update(&mut self, particles: &mut Particles, config: &BroadphaseConfig) -> bool {
-        if self.needs_rebuild(particles) {
+        let forced = self.must_rebuild(particles)
+            || (!config.adaptive_skin && self.built_skin != config.skin);
+        if forced || self.needs_rebuild(particles) {
+            self.adapt_on_rebuild = !forced;
             self.rebuild(particles, config);
             true
         } else {
+            self.steps_since_build += 1;
             self.rebuilt = false;
             self.last_order = None;
             false
         }
+    }
+
+    /// The skin of a rebuild now, m: the configured one, or with [`BroadphaseConfig::adaptive_skin`]
+    /// the last one scaled towards the cheapest. A step costs the rebuilds, about
+    /// [`REBUILD_COST_IN_PAIR_STEPS`] × N per rebuild interval, plus one unit per listed pair
+    /// apart; both vary about linearly with the skin (the interval in one way, the pairs apart in
+    /// the other), so their sum is least where they are equal: the skin is scaled by the square
+    /// root of their ratio, by at most [`MAX_SKIN_CHANGE`], and kept between
+    /// [`MIN_ADAPTIVE_SKIN_FRACTION`] of the configured skin and the configured skin. Pure
+    /// counts, so the choice does not depend on timing or on the thread count.
+    fn skin_for_rebuild(&self, particles: usize, config: &BroadphaseConfig) -> Real {
+        if !config.adaptive_skin || self.built_skin <= 0.0 {
+            return config.skin;
+        }
+        // With no listed pair apart (or none counted, in a state saved before they were) the
+        // skin's cost is unknown: it stays.
+        let skin = if self.adapt_on_rebuild && self.apart_at_build > 0 {
+            let interval = (self.steps_since_build + 1) as Real;
+            let rebuilds = REBUILD_COST_IN_PAIR_STEPS * particles as Real / interval;
+            let apart = self.apart_at_build as Real;
+            self.built_skin
+                * (rebuilds / apart)
+                    .sqrt()
+                    .clamp(1.0 / MAX_SKIN_CHANGE, MAX_SKIN_CHANGE)
+        } else {
+            self.built_skin
+        };
+        skin.clamp(config.skin * MIN_ADAPTIVE_SKIN_FRACTION, config.skin)
+    }
+
+    /// Skin of the last rebuild, m.
+    pub fn skin(&self) -> Real {
+        self.built_skin
     }
 
     /// Rebuilds the list now: wraps positions on periodic axes into `[lo, hi)`, re-sorts the
@@ -204,7 +275,8 @@ impl NeighborList {
                 .for_each(|p| *p = periodic.wrap(p.truncate()).extend(p.w));
         }
 
-        let cell_min = config.cell_size(particles.max_radius()) * (1.0 + CELL_MARGIN);
+        let skin = self.skin_for_rebuild(n, config);
+        let cell_min = (2.0 * particles.max_radius() + skin) * (1.0 + CELL_MARGIN);
         let grid = Grid::new(&particles.position, cell_min, &periodic, 8 * n + 64);
         let mut cell_of: Vec<u32> = particles
             .position
@@ -244,9 +316,9 @@ impl NeighborList {
         // A short periodic axis needs the minimum image of every pair; other axes take the
         // stencil's shift as it is, with no per-pair work.
         let chunks = if grid.has_short_axis() {
-            build_rows(particles, cells, config.skin, |d, s| grid.min_image(d, s))
+            build_rows(particles, cells, skin, |d, s| grid.min_image(d, s))
         } else {
-            build_rows(particles, cells, config.skin, |_, s| s)
+            build_rows(particles, cells, skin, |_, s| s)
         };
 
         let old_j = std::mem::take(&mut self.j);
@@ -254,6 +326,7 @@ impl NeighborList {
         let old_ids = std::mem::take(&mut self.ids_at_build);
 
         let total: usize = chunks.iter().map(|c| c.j.len()).sum();
+        self.apart_at_build = chunks.iter().map(|c| c.apart).sum();
         assert!(
             total < u32::MAX as usize,
             "too many neighbour pairs for u32 indices"
@@ -303,7 +376,9 @@ impl NeighborList {
 
         self.reference.clone_from(&particles.position);
         self.ids_at_build.clone_from(&particles.id);
-        self.built_skin = config.skin;
+        self.built_skin = skin;
+        self.steps_since_build = 0;
+        self.adapt_on_rebuild = false;
         self.stale = false;
         self.rebuilt = true;
         self.rebuilds += 1;
@@ -329,6 +404,7 @@ fn build_rows(
             let slots = k * ROW_CHUNK..n.min((k + 1) * ROW_CHUNK);
             let mut out = RowChunk {
                 count: Vec::with_capacity(slots.len()),
+                apart: 0,
                 j: Vec::new(),
                 shift: Vec::new(),
             };
@@ -357,9 +433,12 @@ fn build_rows(
                                 let xj = pj.truncate();
                                 let shift = image(xi - xj, offset);
                                 let d = xi - (xj + shift);
-                                let cut = ri + pj.w + skin;
-                                if d.length_squared() < cut * cut {
+                                let reach = ri + pj.w;
+                                let cut = reach + skin;
+                                let d2 = d.length_squared();
+                                if d2 < cut * cut {
                                     row.push((j, shift));
+                                    out.apart += u64::from(d2 >= reach * reach);
                                 }
                             }
                         }

@@ -21,9 +21,11 @@ pub(crate) const CELL_MARGIN: Real = 1e-12;
 #[serde(deny_unknown_fields, default)]
 pub struct BroadphaseSettings {
     /// Verlet skin, m (> 0): pairs are listed while their surface gap is below the skin, and the
-    /// list is rebuilt once some particle has moved more than half of it. `None` means
-    /// [`DEFAULT_SKIN_FRACTION`] × the largest particle diameter (see
-    /// [`BroadphaseSettings::resolved_skin`]).
+    /// list is rebuilt once some particle has moved more than half of it. Given, it is fixed.
+    /// `None` (the default) makes it adaptive: it starts at [`DEFAULT_SKIN_FRACTION`] × the
+    /// largest particle diameter and is re-chosen at each rebuild between a fortieth of that and
+    /// that, where rebuilds and the listed pairs apart cost a step the least (see
+    /// [`BroadphaseSettings::resolved_skin`] and [`BroadphaseConfig::adaptive_skin`]).
     pub skin: Option<Real>,
     /// Re-sort the particle storage in cell order every this many rebuilds (count of rebuilds;
     /// 0 = never). The first rebuild always sorts unless this is 0.
@@ -172,8 +174,11 @@ impl PeriodicBox {
 /// [`update_neighbor_list`](crate::update_neighbor_list).
 #[derive(Resource, Debug, Clone, Copy, PartialEq)]
 pub struct BroadphaseConfig {
-    /// Verlet skin, m (> 0).
+    /// Verlet skin, m (> 0): the fixed one, or the largest and first adaptive one.
     pub skin: Real,
+    /// Whether the skin adapts at each rebuild (no `broadphase.skin` given): see
+    /// [`NeighborList::update`](crate::NeighborList::update).
+    pub adaptive_skin: bool,
     /// Re-sort the particle storage in cell order every this many rebuilds (0 = never).
     pub sort_every: u32,
     /// Periodic axes.
@@ -199,6 +204,7 @@ impl BroadphaseConfig {
         )?;
         let config = Self {
             skin,
+            adaptive_skin: settings.skin.is_none(),
             sort_every: settings.sort_every,
             periodic,
         };

@@ -101,6 +101,7 @@ fn listed(list: &NeighborList, p: &Particles) -> BTreeMap<(u32, u32), Vec3> {
 fn config(skin: Real, sort_every: u32, periodic: PeriodicBox) -> BroadphaseConfig {
     BroadphaseConfig {
         skin,
+        adaptive_skin: false,
         sort_every,
         periodic,
     }
@@ -251,6 +252,68 @@ fn verlet_guarantee_and_rebuilds_with_resort() {
     assert_eq!(list.rebuilds, rebuilds);
     assert!(rebuilds >= 5, "{rebuilds} rebuilds");
     assert_eq!(list.sorts, rebuilds.div_ceil(2));
+}
+
+/// The adaptive skin shrinks while the particles crawl and grows when they speed up, stays
+/// within its bounds, and the list keeps every touching pair while it changes; a fixed skin
+/// stays as given.
+#[test]
+fn adaptive_skin_follows_the_motion() {
+    let size = Vec3::splat(0.5);
+    let mut p = packing(5, 1500, size, 0.02, &PeriodicBox::NONE);
+    let fixed = config(0.012, 0, PeriodicBox::NONE);
+    let cfg = BroadphaseConfig {
+        adaptive_skin: true,
+        ..fixed
+    };
+    let mut rng = Pcg64::seed_from_u64(17);
+    // Each particle moves along its own random direction at a common speed (m per step).
+    let heading: Vec<Vec3> = (0..p.len())
+        .map(|_| {
+            Vec3::from_array(std::array::from_fn(|_| rng.random_range(-1.0..1.0))).normalize()
+        })
+        .collect();
+    let mut list = NeighborList::default();
+    let mut skins = Vec::new();
+    for (speed, steps) in [(2e-5, 1500), (2e-4, 300)] {
+        for step in 0..steps {
+            let rebuilt = list.update(&mut p, &cfg);
+            let skin = list.skin();
+            assert!(
+                (cfg.skin * MIN_ADAPTIVE_SKIN_FRACTION..=cfg.skin).contains(&skin),
+                "skin {skin} m"
+            );
+            if rebuilt || step % 25 == 0 {
+                let listed = listed(&list, &p);
+                for ids in brute_force(&p, 0.0, &PeriodicBox::NONE).keys() {
+                    assert!(listed.contains_key(ids), "touching pair {ids:?} not listed");
+                }
+            }
+            for (x, h) in p.position.iter_mut().zip(&heading) {
+                *x += (*h * speed).extend(0.0);
+            }
+        }
+        skins.push(list.skin());
+    }
+    let (crawling, fast) = (skins[0], skins[1]);
+    // Rebuilds cost a step about 50 N / interval pair tests against one per listed pair apart:
+    // at 2e-5 m a step they balance near a quarter of the configured skin, ten times faster
+    // near three times that.
+    assert!(
+        (cfg.skin / 8.0..=cfg.skin / 2.0).contains(&crawling),
+        "crawling: skin {crawling} m"
+    );
+    assert!(fast >= 2.0 * crawling, "fast: skin {fast} m, crawling {crawling} m");
+
+    let mut q = packing(5, 1500, size, 0.02, &PeriodicBox::NONE);
+    let mut list = NeighborList::default();
+    for _ in 0..300 {
+        list.update(&mut q, &fixed);
+        for (x, h) in q.position.iter_mut().zip(&heading) {
+            *x += (*h * 2e-5).extend(0.0);
+        }
+    }
+    assert_eq!(list.skin(), fixed.skin);
 }
 
 #[test]

@@ -7,7 +7,7 @@ use scree_broadphase::NeighborList;
 use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
 use scree_contact::PairLoads;
-use scree_core::{SimClock, StepSystems, Vec4};
+use scree_core::{Real, SimClock, StepSystems, Vec4};
 use scree_engine::{RunError, Simulation, time_step};
 use serde::Serialize;
 
@@ -49,6 +49,9 @@ pub struct BenchReport {
     pub touching_pairs: usize,
     /// Neighbour-list rebuilds during the timed steps (CPU backend).
     pub rebuilds: u64,
+    /// The neighbour list's skin at the end, m (CPU backend; adaptive unless the config fixes
+    /// it).
+    pub skin_m: Real,
     /// Resident memory of the process right after the timed steps, bytes (`None` where the
     /// platform does not tell).
     pub resident_memory_bytes: Option<u64>,
@@ -68,8 +71,11 @@ impl fmt::Display for BenchReport {
         if self.backend.adapter.is_none() {
             writeln!(
                 f,
-                "pairs                {} candidates, {} touching, {} rebuilds",
-                self.candidate_pairs, self.touching_pairs, self.rebuilds
+                "pairs                {} candidates, {} touching, {} rebuilds, skin {:.4} mm",
+                self.candidate_pairs,
+                self.touching_pairs,
+                self.rebuilds,
+                self.skin_m * 1e3
             )?;
         }
         if let Some(bytes) = self.resident_memory_bytes {
@@ -170,6 +176,10 @@ pub fn run(
             .get_resource::<PairLoads>()
             .map_or(0, |p| p.force.iter().filter(|f| **f != Vec4::ZERO).count()),
         rebuilds: rebuilds(&sim) - rebuilds_before,
+        skin_m: sim
+            .world
+            .get_resource::<NeighborList>()
+            .map_or(0.0, NeighborList::skin),
         resident_memory_bytes,
         seconds_per_set: backend.adapter.is_none().then(|| SetSeconds {
             broadphase: t[StepSystems::Broadphase as usize],

@@ -19,8 +19,9 @@ use crate::rolling::{RollingContact, RollingResistance};
 use crate::wall::WallMaterials;
 use wide::CmpLt;
 
-/// Pair loops run as one task below this many pairs, else in tasks of [`PAIRS_PER_TASK`].
-const PARALLEL_PAIRS: usize = 16384;
+/// Pair loops run as one task below this many pairs (about 0.1 ms of work on one core), else in
+/// tasks of [`PAIRS_PER_TASK`].
+const PARALLEL_PAIRS: usize = 4096;
 /// Pairs per rayon task of a parallel pair loop.
 const PAIRS_PER_TASK: usize = 2048;
 /// Particle loops (gather, walls) run as one task below this many particles.
