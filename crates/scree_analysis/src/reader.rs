@@ -255,40 +255,40 @@ impl DumpReader {
         radius: Real,
         density: Real,
     ) -> io::Result<Option<(u64, Particles)>> {
-        let path = self.path.clone();
+        let Self { path, lines } = self;
         let mut step: Option<u64> = None;
         let mut atoms: Option<usize> = None;
-        while let Some(line) = self.lines.next() {
+        while let Some(line) = lines.next() {
             let line = line?;
             let line = line.trim();
             if line == "ITEM: TIMESTEP" {
-                let value = self.lines.next().transpose()?.unwrap_or_default();
+                let value = lines.next().transpose()?.unwrap_or_default();
                 step =
                     Some(value.trim().parse().map_err(|_| {
-                        bad_data(&path, format!("TIMESTEP `{value}` is not a step"))
+                        bad_data(path, format!("TIMESTEP `{value}` is not a step"))
                     })?);
             } else if line == "ITEM: NUMBER OF ATOMS" {
-                let value = self.lines.next().transpose()?.unwrap_or_default();
+                let value = lines.next().transpose()?.unwrap_or_default();
                 atoms = value.trim().parse().ok();
             } else if let Some(header) = line.strip_prefix("ITEM: ATOMS") {
-                let step = step.ok_or_else(|| bad_data(&path, "ATOMS before TIMESTEP"))?;
-                let n = atoms.ok_or_else(|| bad_data(&path, "ATOMS before NUMBER OF ATOMS"))?;
-                let columns = DumpColumns::parse(&path, header)?;
+                let step = step.ok_or_else(|| bad_data(path, "ATOMS before TIMESTEP"))?;
+                let n = atoms.ok_or_else(|| bad_data(path, "ATOMS before NUMBER OF ATOMS"))?;
+                let columns = DumpColumns::parse(path, header)?;
                 let mut particles = Particles::default();
                 for row in 0..n {
-                    let text = self.lines.next().transpose()?.ok_or_else(|| {
-                        bad_data(&path, format!("step {step} ends at atom {row} of {n}"))
+                    let text = lines.next().transpose()?.ok_or_else(|| {
+                        bad_data(path, format!("step {step} ends at atom {row} of {n}"))
                     })?;
                     let values: Vec<Real> = text
                         .split_whitespace()
                         .map(|t| t.parse::<Real>())
                         .collect::<Result<_, _>>()
                         .map_err(|_| {
-                            bad_data(&path, format!("atom line `{text}` is not numbers"))
+                            bad_data(path, format!("atom line `{text}` is not numbers"))
                         })?;
                     if values.len() < columns.count {
                         return Err(bad_data(
-                            &path,
+                            path,
                             format!(
                                 "atom line `{text}` has {} of {} columns",
                                 values.len(),

@@ -185,9 +185,12 @@ impl NeighborList {
     /// when the particle count or the slot order changed, or when some particle moved more than
     /// half the skin (its radius growth counted as movement) since the last rebuild.
     pub fn needs_rebuild(&self, particles: &Particles) -> bool {
-        if self.must_rebuild(particles) {
-            return true;
-        }
+        self.must_rebuild(particles) || self.moved_out_of_skin(particles)
+    }
+
+    /// Whether some particle moved more than half the skin (its radius growth counted as
+    /// movement), or a slot holds another particle, since the last rebuild.
+    fn moved_out_of_skin(&self, particles: &Particles) -> bool {
         let half = 0.5 * self.built_skin;
         particles
             .position
@@ -210,7 +213,7 @@ impl NeighborList {
     pub fn update(&mut self, particles: &mut Particles, config: &BroadphaseConfig) -> bool {
         let forced = self.must_rebuild(particles)
             || (!config.adaptive_skin && self.built_skin != config.skin);
-        if forced || self.needs_rebuild(particles) {
+        if forced || self.moved_out_of_skin(particles) {
             self.adapt_on_rebuild = !forced;
             self.rebuild(particles, config);
             true
@@ -275,8 +278,11 @@ impl NeighborList {
                 .for_each(|p| *p = periodic.wrap(p.truncate()).extend(p.w));
         }
 
-        let skin = self.skin_for_rebuild(n, config);
-        let cell_min = (2.0 * particles.max_radius() + skin) * (1.0 + CELL_MARGIN);
+        let config = &BroadphaseConfig {
+            skin: self.skin_for_rebuild(n, config),
+            ..*config
+        };
+        let cell_min = config.cell_size(particles.max_radius()) * (1.0 + CELL_MARGIN);
         let grid = Grid::new(&particles.position, cell_min, &periodic, 8 * n + 64);
         let mut cell_of: Vec<u32> = particles
             .position
@@ -316,9 +322,9 @@ impl NeighborList {
         // A short periodic axis needs the minimum image of every pair; other axes take the
         // stencil's shift as it is, with no per-pair work.
         let chunks = if grid.has_short_axis() {
-            build_rows(particles, cells, skin, |d, s| grid.min_image(d, s))
+            build_rows(particles, cells, config.skin, |d, s| grid.min_image(d, s))
         } else {
-            build_rows(particles, cells, skin, |_, s| s)
+            build_rows(particles, cells, config.skin, |_, s| s)
         };
 
         let old_j = std::mem::take(&mut self.j);
@@ -376,7 +382,7 @@ impl NeighborList {
 
         self.reference.clone_from(&particles.position);
         self.ids_at_build.clone_from(&particles.id);
-        self.built_skin = skin;
+        self.built_skin = config.skin;
         self.steps_since_build = 0;
         self.adapt_on_rebuild = false;
         self.stale = false;

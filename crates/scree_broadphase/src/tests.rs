@@ -269,9 +269,7 @@ fn adaptive_skin_follows_the_motion() {
     let mut rng = Pcg64::seed_from_u64(17);
     // Each particle moves along its own random direction at a common speed (m per step).
     let heading: Vec<Vec3> = (0..p.len())
-        .map(|_| {
-            Vec3::from_array(std::array::from_fn(|_| rng.random_range(-1.0..1.0))).normalize()
-        })
+        .map(|_| Vec3::from_array(std::array::from_fn(|_| rng.random_range(-1.0..1.0))).normalize())
         .collect();
     let mut list = NeighborList::default();
     let mut skins = Vec::new();
@@ -303,7 +301,10 @@ fn adaptive_skin_follows_the_motion() {
         (cfg.skin / 8.0..=cfg.skin / 2.0).contains(&crawling),
         "crawling: skin {crawling} m"
     );
-    assert!(fast >= 2.0 * crawling, "fast: skin {fast} m, crawling {crawling} m");
+    assert!(
+        fast >= 2.0 * crawling,
+        "fast: skin {fast} m, crawling {crawling} m"
+    );
 
     let mut q = packing(5, 1500, size, 0.02, &PeriodicBox::NONE);
     let mut list = NeighborList::default();

@@ -444,7 +444,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
             print_report(&report, json, |r| r.to_string());
         }
         Command::Bench { scene, steps, json } => {
-            let (config, checkpoint) = scene.load(&["time.dt", "broadphase."], "a benchmark from a state")?;
+            let (config, checkpoint) =
+                scene.load(&["time.dt", "broadphase."], "a benchmark from a state")?;
             let report = bench::run(&config, checkpoint.as_ref().map(|c| &c.0), steps)?;
             print_report(&report, json, |r| r.to_string());
         }
