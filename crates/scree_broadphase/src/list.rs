@@ -4,14 +4,16 @@ use std::ops::Range;
 
 use bevy_ecs::prelude::Resource;
 use rayon::prelude::*;
-use scree_core::{Particles, Real, Vec3, Vec4, gather};
+use scree_core::{Particles, Real, Vec3, Vec4, gather, items_per_task};
 
 use crate::BroadphaseConfig;
 use crate::grid::Grid;
 use crate::settings::CELL_MARGIN;
 
-/// Particles per rayon task of the per-step skin check: cheap work, so large tasks.
-const SKIN_CHECKS_PER_TASK: usize = 16384;
+/// The per-step skin check runs as one task below this many particles.
+const PARALLEL_SKIN_CHECKS: usize = 4096;
+/// Particles per rayon task of the per-step skin check.
+const SKIN_CHECKS_PER_TASK: usize = 4096;
 
 /// Slots per rayon work item when building rows. Fixed, so that the work split (and hence the
 /// result) does not depend on the number of threads.
@@ -192,18 +194,25 @@ impl NeighborList {
     /// movement), or a slot holds another particle, since the last rebuild.
     fn moved_out_of_skin(&self, particles: &Particles) -> bool {
         let half = 0.5 * self.built_skin;
+        let task = items_per_task(particles.len(), PARALLEL_SKIN_CHECKS, SKIN_CHECKS_PER_TASK);
         particles
             .position
-            .par_iter()
-            .zip(particles.id.par_iter())
-            .zip(self.reference.par_iter().zip(self.ids_at_build.par_iter()))
-            .with_min_len(SKIN_CHECKS_PER_TASK)
+            .par_chunks(task)
+            .zip(particles.id.par_chunks(task))
+            .zip(
+                self.reference
+                    .par_chunks(task)
+                    .zip(self.ids_at_build.par_chunks(task)),
+            )
             .any(|((p, id), (r, rid))| {
-                // |Δx| + max(ΔR, 0) > skin/2, without the square root.
-                let room = half - (p.w - r.w).max(0.0);
-                id != rid
-                    || room < 0.0
-                    || (p.truncate() - r.truncate()).length_squared() > room * room
+                // |Δx| + max(ΔR, 0) > skin/2, without the square root; every particle of the
+                // task is tested (no early exit), which keeps the loop free of branches.
+                let moved = p.iter().zip(r).fold(false, |out, (p, r)| {
+                    let room = half - (p.w - r.w).max(0.0);
+                    out | (room < 0.0)
+                        | ((p.truncate() - r.truncate()).length_squared() > room * room)
+                });
+                moved || id != rid
             })
     }
 

@@ -171,10 +171,9 @@ pub fn run(
             .world
             .get_resource::<NeighborList>()
             .map_or(0, |l| l.len()),
-        touching_pairs: sim
-            .world
-            .get_resource::<PairLoads>()
-            .map_or(0, |p| p.force.iter().filter(|f| **f != Vec4::ZERO).count()),
+        touching_pairs: sim.world.get_resource::<PairLoads>().map_or(0, |p| {
+            p.load.iter().filter(|l| l.force != Vec4::ZERO).count()
+        }),
         rebuilds: rebuilds(&sim) - rebuilds_before,
         skin_m: sim
             .world

@@ -75,17 +75,61 @@ impl<K: PairKernel> Default for WallHistory<K> {
     }
 }
 
+/// What one candidate pair contributes, in one cache line: the force and the torque arm the
+/// gather reads together.
+#[repr(C, align(64))]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PairLoad {
+    /// Force on particle i, N (xyz); w = |normal force|, N.
+    pub force: Vec4,
+    /// F_t × n, N (xyz), and half the overlap δn/2, m (w): the torque on i is (R_i − δn/2)
+    /// times it, and so is the torque on j with R_j. Zero for laws without tangential force.
+    pub torque_arm: Vec4,
+}
+
 /// Per-pair results of the contact loop, parallel to the [`NeighborList`]'s pairs.
 #[derive(Resource, Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+#[serde(from = "PairLoadArrays", into = "PairLoadArrays")]
 pub struct PairLoads {
-    /// Force on particle i, N (xyz); w = |normal force|, N.
-    pub force: Vec<Vec4>,
-    /// F_t × n, N (xyz), and half the overlap δn/2, m (w): the torque on i is (R_i − δn/2)
-    /// times it, and so is the torque on j with R_j. Empty for laws without tangential force.
-    pub torque_arm: Vec<Vec4>,
+    /// Force and torque arm of each pair.
+    pub load: Vec<PairLoad>,
     /// Rolling-resistance torque on i, N·m (xyz; j receives the opposite); w unused. Empty
     /// unless the rolling model gives pair torques.
     pub rolling: Vec<Vec4>,
+}
+
+/// How checkpoints store [`PairLoads`]: one array per quantity (an empty torque-arm array
+/// reads as zero arms).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct PairLoadArrays {
+    force: Vec<Vec4>,
+    torque_arm: Vec<Vec4>,
+    rolling: Vec<Vec4>,
+}
+
+impl From<PairLoadArrays> for PairLoads {
+    fn from(a: PairLoadArrays) -> Self {
+        let arm = |k: usize| a.torque_arm.get(k).copied().unwrap_or(Vec4::ZERO);
+        Self {
+            load: (a.force.iter().enumerate())
+                .map(|(k, &force)| PairLoad {
+                    force,
+                    torque_arm: arm(k),
+                })
+                .collect(),
+            rolling: a.rolling,
+        }
+    }
+}
+
+impl From<PairLoads> for PairLoadArrays {
+    fn from(p: PairLoads) -> Self {
+        Self {
+            force: p.load.iter().map(|l| l.force).collect(),
+            torque_arm: p.load.iter().map(|l| l.torque_arm).collect(),
+            rolling: p.rolling,
+        }
+    }
 }
 
 /// Carries each pair's history over a neighbour-list rebuild (matched by stable ids).
@@ -137,29 +181,22 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
 ) {
     let n = list.i.len();
     history.history.resize(n, K::History::default());
-    let PairLoads {
-        force,
-        torque_arm,
-        rolling,
-    } = &mut *out;
-    force.resize(n, Vec4::ZERO);
-    torque_arm.resize(if K::HAS_TANGENTIAL { n } else { 0 }, Vec4::ZERO);
+    let PairLoads { load, rolling } = &mut *out;
+    load.resize(n, PairLoad::default());
     rolling.resize(if R::PAIR_TORQUE { n } else { 0 }, Vec4::ZERO);
     let (kernels, dt) = (*kernels, clock.dt);
     let (p, l) = (&*particles, &*list);
     let task = items_per_task(n, PARALLEL_PAIRS, PAIRS_PER_TASK);
     // Optional outputs split into the same tasks as the forces (absent ones as `None`).
     let tasks = n.div_ceil(task);
-    force
-        .par_chunks_mut(task)
+    load.par_chunks_mut(task)
         .zip(history.history.par_chunks_mut(task))
-        .zip(optional_chunks(torque_arm, task, tasks).zip(optional_chunks(rolling, task, tasks)))
+        .zip(optional_chunks(rolling, task, tasks))
         .enumerate()
-        .for_each(|(t, ((force, history), (torque_arm, rolling)))| {
+        .for_each(|(t, ((load, history), rolling))| {
             let mut out = TaskLoads::<K> {
-                force,
+                load,
                 history,
-                torque_arm,
                 rolling,
             };
             // Touching pairs are gathered into groups of LANES, so that no lane is wasted on
@@ -167,7 +204,7 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
             let first = t * task;
             let mut group = [0usize; LANES];
             let mut filled = 0;
-            for local in 0..out.force.len() {
+            for local in 0..out.load.len() {
                 if !touches(p, l, first + local) {
                     out.clear(local);
                     continue;
@@ -187,9 +224,8 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
 
 /// One task's share of the pair loop's outputs and histories (its pairs from `first` on).
 struct TaskLoads<'a, K: PairKernel> {
-    force: &'a mut [Vec4],
+    load: &'a mut [PairLoad],
     history: &'a mut [K::History],
-    torque_arm: Option<&'a mut [Vec4]>,
     rolling: Option<&'a mut [Vec4]>,
 }
 
@@ -197,11 +233,8 @@ impl<K: PairKernel> TaskLoads<'_, K> {
     /// A pair that does not touch: no load, and its history forgotten.
     #[inline(always)]
     fn clear(&mut self, local: usize) {
-        self.force[local] = Vec4::ZERO;
+        self.load[local] = PairLoad::default();
         self.history[local] = K::History::default();
-        if let Some(a) = self.torque_arm.as_deref_mut() {
-            a[local] = Vec4::ZERO;
-        }
         if let Some(q) = self.rolling.as_deref_mut() {
             q[local] = Vec4::ZERO;
         }
@@ -225,11 +258,11 @@ impl<K: PairKernel> TaskLoads<'_, K> {
         let mut history: [K::History; LANES] = pairs.map(|k| self.history[k - first]);
         let loads = r.forces(&kernels.pair, &mut history, dt);
         for (lane, &local) in locals.iter().enumerate() {
-            self.force[local] = loads.force[lane];
+            self.load[local] = PairLoad {
+                force: loads.force[lane],
+                torque_arm: loads.torque_arm[lane],
+            };
             self.history[local] = history[lane];
-            if let Some(a) = self.torque_arm.as_deref_mut() {
-                a[local] = loads.torque_arm[lane];
-            }
             if let Some(q) = self.rolling.as_deref_mut() {
                 q[local] = r
                     .rolling(&kernels.pair_rolling, &loads, lane, dt)
@@ -422,65 +455,64 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
     torque.resize(n, Vec4::ZERO);
     let rolling_model = kernels.pair_rolling;
     let l = &*list;
-    let pf = &pairs.force;
-    let pt = &pairs.torque_arm;
+    let pl = &pairs.load;
     let pr = &pairs.rolling;
     let pos = &particles.position;
+    let task = items_per_task(n, PARALLEL_PARTICLES, PARTICLES_PER_TASK);
     force
-        .par_iter_mut()
-        .zip(torque.par_iter_mut())
-        .with_min_len(items_per_task(n, PARALLEL_PARTICLES, PARTICLES_PER_TASK))
+        .par_chunks_mut(task)
+        .zip(torque.par_chunks_mut(task))
         .enumerate()
-        .for_each(|(s, (f, t))| {
-            let own = l.row_start[s] as usize..l.row_start[s + 1] as usize;
-            let other = &l.as_j_pairs[l.as_j_start[s] as usize..l.as_j_start[s + 1] as usize];
-            let mut sum = Vec4::ZERO;
-            for k in own.clone() {
-                sum += pf[k];
-            }
-            let mut normal_sum = sum.w;
-            let mut fsum = sum.truncate();
-            for &k in other {
-                let q = pf[k as usize];
-                fsum -= q.truncate();
-                normal_sum += q.w;
-            }
-            *f = fsum.extend(0.0);
-            let radius = pos[s].w;
-            let mut tsum = Vec3::ZERO;
-            if K::HAS_TANGENTIAL {
+        .for_each(|(c, (force, torque))| {
+            for (s, (f, t)) in (c * task..).zip(force.iter_mut().zip(torque.iter_mut())) {
+                let own = l.row_start[s] as usize..l.row_start[s + 1] as usize;
+                let other = &l.as_j_pairs[l.as_j_start[s] as usize..l.as_j_start[s + 1] as usize];
+                // One pass over each side: the force and the torque arm share a cache line.
+                let radius = pos[s].w;
                 let lever = |q: Vec4| (radius - q.w) * q.truncate();
-                for k in own.clone() {
-                    tsum += lever(pt[k]);
+                let (mut sum, mut tsum) = (Vec4::ZERO, Vec3::ZERO);
+                for load in &pl[own.clone()] {
+                    sum += load.force;
+                    if K::HAS_TANGENTIAL {
+                        tsum += lever(load.torque_arm);
+                    }
                 }
+                let mut normal_sum = sum.w;
+                let mut fsum = sum.truncate();
                 for &k in other {
-                    tsum += lever(pt[k as usize]);
+                    let load = &pl[k as usize];
+                    fsum -= load.force.truncate();
+                    normal_sum += load.force.w;
+                    if K::HAS_TANGENTIAL {
+                        tsum += lever(load.torque_arm);
+                    }
                 }
+                *f = fsum.extend(0.0);
+                if R::PAIR_TORQUE {
+                    for k in own.clone() {
+                        tsum += pr[k].truncate();
+                    }
+                    for &k in other {
+                        tsum -= pr[k as usize].truncate();
+                    }
+                }
+                // Own-spin models scale with the sum of the normal forces: one evaluation per
+                // particle instead of one per contact.
+                let rolling = if R::SPIN_CAP {
+                    rolling_model.own_spin_magnitude(&RollingContact {
+                        normal: Vec3::ZERO,
+                        relative_spin: Vec3::ZERO,
+                        normal_force: normal_sum,
+                        effective_radius: radius,
+                        radius,
+                        inverse_inertia: 0.0,
+                        dt: 0.0,
+                    })
+                } else {
+                    0.0
+                };
+                *t = tsum.extend(rolling);
             }
-            if R::PAIR_TORQUE {
-                for k in own.clone() {
-                    tsum += pr[k].truncate();
-                }
-                for &k in other {
-                    tsum -= pr[k as usize].truncate();
-                }
-            }
-            // Own-spin models scale with the sum of the normal forces: one evaluation per
-            // particle instead of one per contact.
-            let rolling = if R::SPIN_CAP {
-                rolling_model.own_spin_magnitude(&RollingContact {
-                    normal: Vec3::ZERO,
-                    relative_spin: Vec3::ZERO,
-                    normal_force: normal_sum,
-                    effective_radius: radius,
-                    radius,
-                    inverse_inertia: 0.0,
-                    dt: 0.0,
-                })
-            } else {
-                0.0
-            };
-            *t = tsum.extend(rolling);
         });
 }
 
