@@ -6,8 +6,8 @@
 //! to 1000 m/s² and dt = 4 µs (within the scene's stability bound) so that within 500 steps the
 //! bottom layers land on the floor and on each other: the contact, wall, gather and broadphase
 //! loops (rebuilds, re-sorting, periodic images) all run. The reference is the 1-thread run
-//! itself: the 2-thread run must reproduce every particle's position, velocity and spin (and
-//! radius, 1/m, 1/I), by id, bit for bit.
+//! itself: the 2- and 3-thread runs (whose loops split into other tasks) must reproduce every
+//! particle's position, velocity and spin (and radius, 1/m, 1/I), by id, bit for bit.
 
 use scree_config::SceneConfig;
 use scree_engine::Simulation;
@@ -66,6 +66,8 @@ fn run(threads: usize, seed: u64) -> (Vec<[u64; 12]>, f64) {
 fn thread_count_does_not_change_a_bit() {
     let (one, ke) = run(1, 1);
     let (two, _) = run(2, 1);
+    // Three threads split the loops into other tasks (a multiple of three of them).
+    let (three, _) = run(3, 1);
     // Something happened: the spheres fell, landed (the floor is at y = 0) and spun up.
     let states = {
         let sim = Simulation::new(&config(1)).unwrap();
@@ -85,13 +87,15 @@ fn thread_count_does_not_change_a_bit() {
         one.len()
     );
     assert_eq!(states.len(), one.len());
-    let differing = one.iter().zip(&two).filter(|(a, b)| a != b).count();
-    assert_eq!(
-        differing,
-        0,
-        "{differing} of {} particles differ between 1 and 2 threads",
-        one.len()
-    );
+    for (threads, other) in [(2, &two), (3, &three)] {
+        let differing = one.iter().zip(other).filter(|(a, b)| a != b).count();
+        assert_eq!(
+            differing,
+            0,
+            "{differing} of {} particles differ between 1 and {threads} threads",
+            one.len()
+        );
+    }
 }
 
 #[test]

@@ -9,7 +9,7 @@
 //! - The rules themselves, asserted directly on the manifest's system names: a frictionless law
 //!   keeps no tangential history (no `carry_pair_history`, no `permute_wall_history`, the normal-
 //!   only kernel) and integrates rotation only for rolling friction; μr = 0 instantiates the
-//!   contact, gather and wall systems with `NoRolling` and `integrate_rotation<false>` (or none),
+//!   contact, gather and wall systems with `NoRolling` and `integrate_motion<false>` (or none),
 //!   and what is integrated follows from what the installed kernels produce; a scene
 //!   without walls has no `compute_wall_forces`; `advance_walls` only when a wall's surface moves.
 //! - Walls count as much as pairs: friction or rolling friction of one wall's own `contact` table
@@ -118,7 +118,7 @@ fn frictionless_laws_keep_no_tangential_history() {
                 &format!("compute_pair_forces<{kernel}, {rolling_model}>")
             ));
             // Rotation is integrated only when rolling friction makes torques.
-            let rotation = n.iter().any(|n| n.starts_with("integrate_rotation"));
+            let rotation = n.iter().any(|n| n.starts_with("integrate_motion"));
             assert_eq!(rotation, rolling != "0.0", "{n:?}");
         }
         // With friction: the tangential history is carried.
@@ -139,7 +139,7 @@ fn zero_rolling_friction_installs_no_rolling_model() {
     let wall = config_file("impact/base_wall.toml");
     let linear = config_file("impact/linear_wall.toml");
     for text in [&wall, &linear] {
-        for (mu, rotation) in [("0.5", Some("integrate_rotation<false>")), ("0.0", None)] {
+        for (mu, rotation) in [("0.5", Some("integrate_motion<false>")), ("0.0", None)] {
             let s = systems(
                 text,
                 &[
@@ -166,7 +166,7 @@ fn zero_rolling_friction_installs_no_rolling_model() {
             );
             let rot: Vec<_> = n
                 .iter()
-                .filter(|n| n.starts_with("integrate_rotation"))
+                .filter(|n| n.starts_with("integrate_motion"))
                 .collect();
             match rotation {
                 Some(name) => assert!(rot.len() == 1 && *rot[0] == name, "{n:?}"),
@@ -184,7 +184,7 @@ fn zero_rolling_friction_installs_no_rolling_model() {
             n.iter()
                 .any(|n| n.starts_with("compute_wall_forces") && n.ends_with(", OwnSpinCap>"))
         );
-        assert!(n.contains(&"integrate_rotation<true>"), "{n:?}");
+        assert!(n.contains(&"integrate_motion<true>"), "{n:?}");
     }
 }
 
@@ -344,7 +344,7 @@ fn what_is_integrated_follows_the_installed_kernels() {
     config.contact = Box::new(misreporting::Misreporting {});
     let mut sim = Simulation::new(&config).unwrap();
     let n = names(&sim.manifest().systems).join(" ");
-    assert!(n.contains("integrate_rotation<false>"), "{n}");
+    assert!(n.contains("integrate_motion<false>"), "{n}");
     // The tangential force's torque turns the spheres: their spin is integrated.
     sim.run(20_000);
     let spin = sim

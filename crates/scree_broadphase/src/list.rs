@@ -12,7 +12,7 @@ use crate::settings::CELL_MARGIN;
 
 /// The per-step skin check runs as one task below this many particles.
 const PARALLEL_SKIN_CHECKS: usize = 4096;
-/// Particles per rayon task of the per-step skin check.
+/// The most particles per rayon task of the per-step skin check.
 const SKIN_CHECKS_PER_TASK: usize = 4096;
 
 /// Slots per rayon work item when building rows. Fixed, so that the work split (and hence the

@@ -22,11 +22,11 @@ use wide::CmpLt;
 /// Pair loops run as one task below this many pairs (about 0.1 ms of work on one core), else in
 /// tasks of [`PAIRS_PER_TASK`].
 const PARALLEL_PAIRS: usize = 4096;
-/// Pairs per rayon task of a parallel pair loop.
+/// The most pairs per rayon task of a parallel pair loop.
 const PAIRS_PER_TASK: usize = 2048;
 /// Particle loops (gather, walls) run as one task below this many particles.
 const PARALLEL_PARTICLES: usize = 4096;
-/// Particles per rayon task of a parallel gather or wall loop.
+/// The most particles per rayon task of a parallel gather or wall loop.
 const PARTICLES_PER_TASK: usize = 1024;
 
 /// The particle–particle kernel of the installed law and its rolling resistance.
@@ -169,8 +169,9 @@ pub fn permute_wall_history<K: PairKernel>(
 }
 
 /// Computes the force of every candidate pair with the law's kernel (and the rolling torque,
-/// for pair-torque models), in parallel over pairs, in tasks of a size fixed by the pair count
-/// (so the result does not depend on the thread count).
+/// for pair-torque models), in parallel over pairs, in tasks of [`items_per_task`] pairs. A
+/// pair's result does not depend on its task or its SIMD lane (each lane is computed on its own),
+/// so the result does not depend on the thread count.
 pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
     particles: Res<Particles>,
     list: Res<NeighborList>,
