@@ -20,7 +20,7 @@ use crate::wall::WallMaterials;
 use wide::CmpLt;
 
 /// Pair loops run as one task below this many pairs (about 0.1 ms of work on one core), else in
-/// tasks of [`PAIRS_PER_TASK`].
+/// tasks of at most [`PAIRS_PER_TASK`] (see [`items_per_task`]).
 const PARALLEL_PAIRS: usize = 4096;
 /// The most pairs per rayon task of a parallel pair loop.
 const PAIRS_PER_TASK: usize = 2048;
