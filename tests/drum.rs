@@ -86,19 +86,21 @@ fn small_drum() -> &'static DrumSummary {
     })
 }
 
-/// The flow is steady as far as a drum of a few hundred spheres can tell: the mean kinetic energy
-/// of the last revolution within 2 % of the one before (the criterion of `steady`), the mean
-/// surface angle within 1.5°. Here a revolution's mean angle has a standard error of about
-/// 0.35° (the block errors: 0.25° over two revolutions), so two of them differ by 0.5° at one
-/// standard deviation: the summary's 0.5° criterion, meant for the paper's drums of thousands of
-/// spheres, is one sigma here, and the test allows three. `steady` must say what the criteria say.
+/// The flow is steady as far as a drum of a few hundred spheres can tell: the changes of the mean
+/// kinetic energy and of the mean surface angle from one revolution to the next within three
+/// times their seed-to-seed rms. Measured over 24 runs of this config (seeds 1–12, with two
+/// particle orderings; `scree --threads 1 run configs/drum/small.toml --set seed=N`): the
+/// angle changed by 0.83° rms (at most 1.65°), the kinetic energy by 1.8 % rms (at most 5.1 %),
+/// so the summary's criteria (0.5°, 2 %), meant for the paper's drums of thousands of spheres,
+/// are below one sigma here, and the test allows 2.5° and 5.5 %. `steady` must say what the
+/// criteria say.
 fn assert_steady_within_noise(s: &DrumSummary) {
     let st = &s.flow.steady_state;
     let (ke, angle) = (
         st.kinetic_energy_rel_change.expect("two revolutions"),
         st.angle_change_deg.expect("two revolutions"),
     );
-    assert!(ke < 0.02 && angle < 1.5, "{st:?}");
+    assert!(ke < 0.055 && angle < 2.5, "{st:?}");
     assert_eq!(
         st.steady,
         ke < STEADY_KE_TOLERANCE && angle < STEADY_ANGLE_TOLERANCE_DEG,
@@ -214,14 +216,25 @@ struct RoundedMetrics {
     surface_velocity_over_wall_speed: String,
 }
 
+/// The band of width `width` that holds `value`, as "lo–hi".
+fn band(value: f64, width: f64) -> String {
+    let lo = (value / width).floor() * width;
+    format!("{lo}–{}", lo + width)
+}
+
+/// The metrics in bands wide enough that round-off cannot move them: over 24 seeded runs
+/// (see [`assert_steady_within_noise`]) the angle was 46.7° ± 0.5° (sd), the layer 3.88 ± 0.02 d,
+/// the surface velocity 2.40 ± 0.03 ωR, each three or more sigma from its band's edges. The
+/// snapshot catches a change of regime or of the scene, not the flow's chaos; the values
+/// themselves are checked against the physics by the tests above.
 #[test]
 fn small_drum_metrics_snapshot() {
     let s = small_drum();
     insta::assert_yaml_snapshot!(RoundedMetrics {
         particles: s.flow.particles,
-        angle_of_repose_deg: format!("{:.0}", s.flow.dynamic_angle_of_repose_deg),
-        flowing_layer_thickness_over_d: format!("{:.0}", s.flow.flowing_layer_thickness_over_d),
-        surface_velocity_over_wall_speed: format!("{:.1}", s.flow.surface_velocity_over_wall_speed),
+        angle_of_repose_deg: band(s.flow.dynamic_angle_of_repose_deg, 10.0),
+        flowing_layer_thickness_over_d: band(s.flow.flowing_layer_thickness_over_d, 1.0),
+        surface_velocity_over_wall_speed: band(s.flow.surface_velocity_over_wall_speed, 1.0),
     });
 }
 

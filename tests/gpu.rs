@@ -236,8 +236,12 @@ fn a_small_drum_resumed_on_the_gpu_flows_as_on_the_cpu_and_back() {
         .relative_l2(&cpu_field)
         .expect("the fields share cells");
     let (gpu, gpu_field) = drum_from(&checkpoint, Backend::Gpu, "drum-gpu");
+    // After half a revolution the two runs are independent realisations of the flow: over 12
+    // seeds of this config (`scree --threads 1 run configs/drum/small.toml --set seed=N --set
+    // run.revolutions=0.5 --set run.sample_revolutions=1.0`) the angle's sd was 0.66°, so two
+    // runs differ by 0.93° at one sigma; the test allows three.
     assert!(
-        (gpu.flow.dynamic_angle_of_repose_deg - cpu.flow.dynamic_angle_of_repose_deg).abs() < 1.0,
+        (gpu.flow.dynamic_angle_of_repose_deg - cpu.flow.dynamic_angle_of_repose_deg).abs() < 2.8,
         "angle of repose: GPU {}°, CPU {}°",
         gpu.flow.dynamic_angle_of_repose_deg,
         cpu.flow.dynamic_angle_of_repose_deg

@@ -5,7 +5,8 @@ use scree_core::{Real, Vec3, Vec4};
 
 use crate::PeriodicBox;
 
-/// A uniform grid of `n[0] × n[1] × n[2]` cells, x fastest. On a periodic axis it spans the
+/// A uniform grid of `n[0] × n[1] × n[2]` cells, numbered with the axis of fewest cells fastest
+/// and the axis of most cells slowest (ties in x, y, z order). On a periodic axis it spans the
 /// period exactly; on an open axis it spans the bounding box of the finite particle positions,
 /// and coordinates outside are clamped into the edge cells.
 ///
@@ -24,6 +25,12 @@ pub(crate) struct Grid {
     pub(crate) n: [usize; 3],
     /// Period per axis, m (`None` on open axes).
     pub(crate) period: [Option<Real>; 3],
+    /// Step of the linear cell index per cell along each axis. With the longest axis slowest,
+    /// the cells adjacent to a cell lie within ± the product of the two shorter axes' counts,
+    /// so the particles, pairs and loads a cell's contacts touch stay close in memory after a
+    /// re-sort (a drum's bed is thin along its axis: numbered along it first, the base drum's
+    /// neighbour cells, in a grid of 37 × 34 × 6, lie within ±6·34 cells instead of ±37·34).
+    stride: [usize; 3],
 }
 
 impl Grid {
@@ -97,6 +104,7 @@ impl Grid {
             inv_w,
             n,
             period,
+            stride: strides(n),
         }
     }
 
@@ -114,14 +122,17 @@ impl Grid {
             let t = ((x[a] - self.origin[a]) * self.inv_w[a]).floor() as usize;
             t.min(self.n[a] - 1)
         });
-        (c[2] * self.n[1] + c[1]) * self.n[0] + c[0]
+        self.index(c)
+    }
+
+    /// Linear index of the cell with coordinates `c`.
+    pub(crate) fn index(&self, c: [usize; 3]) -> usize {
+        c[0] * self.stride[0] + c[1] * self.stride[1] + c[2] * self.stride[2]
     }
 
     /// Cell coordinates of linear index `cell`.
     pub(crate) fn coords(&self, cell: usize) -> [usize; 3] {
-        let nx = self.n[0];
-        let ny = self.n[1];
-        [cell % nx, (cell / nx) % ny, cell / (nx * ny)]
+        std::array::from_fn(|a| (cell / self.stride[a]) % self.n[a])
     }
 
     /// Period of axis `a` when it is a short periodic axis (fewer than 3 cells), m.
@@ -179,6 +190,20 @@ impl Grid {
         }
         (out, k)
     }
+}
+
+/// The index steps of a grid of `n` cells per axis: the axis of fewest cells fastest, the axis
+/// of most cells slowest, ties in axis order.
+fn strides(n: [usize; 3]) -> [usize; 3] {
+    let mut axes = [0, 1, 2];
+    axes.sort_by_key(|&a| (n[a], a));
+    let mut stride = [0; 3];
+    let mut step = 1;
+    for a in axes {
+        stride[a] = step;
+        step *= n[a];
+    }
+    stride
 }
 
 /// Componentwise bounding box of the finite particle centres, m; `lo > hi` when there is none.

@@ -436,7 +436,7 @@ fn build_rows(
                 for &(cz, dz) in &sz[..kz] {
                     for &(cy, dy) in &sy[..ky] {
                         for &(cx, dx) in &sx[..kx] {
-                            let cell = (cz * grid.n[1] + cy) * grid.n[0] + cx;
+                            let cell = grid.index([cx, cy, cz]);
                             let offset = Vec3::new(dx, dy, dz);
                             let items = &cell_items
                                 [cell_start[cell] as usize..cell_start[cell + 1] as usize];
