@@ -483,6 +483,36 @@ fn stray_particle_does_not_blow_up_the_grid() {
 }
 
 #[test]
+fn cells_are_numbered_along_the_axis_of_fewest_cells_first() {
+    // A box like the base drum's bed: long in x, shorter in y, thin in z.
+    let size = Vec3::new(0.37, 0.34, 0.06);
+    let p = packing(9, 2000, size, 0.004, &PeriodicBox::NONE);
+    let grid = crate::grid::Grid::new(&p.position, 0.01, &PeriodicBox::NONE, 8 * 2000 + 64);
+    let [nx, ny, nz] = grid.n;
+    assert!(nx > ny && ny > nz, "cells {:?}", grid.n);
+    // z fastest, then y, then x; every index once; coordinates and index agree both ways.
+    assert_eq!(grid.index([0, 0, 1]), 1);
+    assert_eq!(grid.index([0, 1, 0]), nz);
+    assert_eq!(grid.index([1, 0, 0]), nz * ny);
+    let mut seen = vec![false; grid.count()];
+    for x in 0..nx {
+        for y in 0..ny {
+            for z in 0..nz {
+                let cell = grid.index([x, y, z]);
+                assert!(!seen[cell], "cell {cell} twice");
+                seen[cell] = true;
+                assert_eq!(grid.coords(cell), [x, y, z]);
+            }
+        }
+    }
+    // A sphere's cell is the cell of its coordinates.
+    for s in 0..p.len() {
+        let cell = grid.cell_of(p.position[s].truncate());
+        assert_eq!(grid.index(grid.coords(cell)), cell);
+    }
+}
+
+#[test]
 fn runs_in_a_schedule() {
     let size = Vec3::new(0.5, 0.5, 0.5);
     let periodic = periodic_box([true, true, true], size);
