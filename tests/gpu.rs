@@ -272,6 +272,19 @@ fn a_small_drum_resumed_on_the_gpu_flows_as_on_the_cpu_and_back() {
         Simulation::from_checkpoint(&on(small_drum_config(), Backend::Gpu), &checkpoint)
             .expect("the checkpoint resumes on the GPU");
     on_gpu.run(200);
+    on_gpu.sync().expect("a healthy run");
+    // The turning wall, rolling friction and the tangential history slots give the same bits
+    // on every run, as the settling box does without them.
+    let mut twice =
+        Simulation::from_checkpoint(&on(small_drum_config(), Backend::Gpu), &checkpoint)
+            .expect("the checkpoint resumes on the GPU again");
+    twice.run(200);
+    twice.sync().expect("a healthy run");
+    assert_eq!(
+        on_gpu.particles(),
+        twice.particles(),
+        "two GPU runs of the drum from one checkpoint differ"
+    );
     let handed_over = on_gpu
         .checkpoint(&small_drum_config(), "from the GPU".into())
         .expect("a GPU run writes a checkpoint");

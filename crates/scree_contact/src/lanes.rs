@@ -41,6 +41,7 @@ impl Touching {
     }
 
     /// From a comparison's mask.
+    #[inline(always)]
     pub fn from_mask(mask: RealLanes) -> Self {
         let bits = mask.move_mask();
         Self {

@@ -354,7 +354,8 @@ fn pair_lanes<K: PairKernel, R: RollingResistance>(
         .cmp_lt(splat(m as Real));
     let touching = Touching::from_mask(dist2.cmp_lt(reach * reach) & in_list);
     let dist = dist2.sqrt();
-    let normal = d / dist;
+    // One division per lane instead of three.
+    let normal = d * (RealLanes::ONE / dist);
     let overlap = reach - dist;
     let half = splat(0.5) * overlap;
     let mut velocity = xyz(&p.velocity, a) - xyz(&p.velocity, b);

@@ -114,7 +114,7 @@ impl ZhouKernel {
             return Vec3::ZERO;
         }
         let len = len2.sqrt();
-        let dir = ds / len;
+        let dir = ds * (1.0 / len);
         let cap = self.sliding_friction * normal_force.abs();
         let magnitude = if len >= limit {
             ds = dir * limit;
@@ -143,7 +143,7 @@ impl ZhouKernel {
         let len2 = ds.mag_sq();
         let stuck = len2.cmp_eq(RealLanes::ZERO) | limit.cmp_le(RealLanes::ZERO);
         let len = len2.sqrt();
-        let dir = ds / len;
+        let dir = ds * (RealLanes::ONE / len);
         let cap = splat(self.sliding_friction) * normal_force.abs();
         let sliding = len.cmp_ge(limit);
         let rest = RealLanes::ONE - len / limit;

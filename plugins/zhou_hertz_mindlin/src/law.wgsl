@@ -23,7 +23,7 @@ fn law_tangential_force(c: Contact, m: Material, normal_force: f32,
         return vec3<f32>(0.0);
     }
     let len = sqrt(len2);
-    let dir = ds / len;
+    let dir = ds * (1.0 / len);
     let cap = mu * abs(normal_force);
     var magnitude = cap;
     if (len >= limit) {
