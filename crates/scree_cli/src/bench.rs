@@ -6,7 +6,7 @@ use std::time::Instant;
 use scree_broadphase::NeighborList;
 use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
-use scree_contact::PairLoads;
+use scree_contact::{PairLoads, WallNeighbors};
 use scree_core::{Real, SimClock, StepSystems, Vec4};
 use scree_engine::{RunError, Simulation, time_step};
 use serde::Serialize;
@@ -47,6 +47,9 @@ pub struct BenchReport {
     pub candidate_pairs: usize,
     /// Of those, the pairs touching at the end (a non-zero force; CPU backend).
     pub touching_pairs: usize,
+    /// Particle–wall couples of the wall neighbour list at the end, of particles × walls (CPU
+    /// backend; 0 without walls).
+    pub wall_couples: usize,
     /// Neighbour-list rebuilds during the timed steps (CPU backend).
     pub rebuilds: u64,
     /// The neighbour list's skin at the end, m (CPU backend; adaptive unless the config fixes
@@ -71,9 +74,10 @@ impl fmt::Display for BenchReport {
         if self.backend.adapter.is_none() {
             writeln!(
                 f,
-                "pairs                {} candidates, {} touching, {} rebuilds, skin {:.4} mm",
+                "pairs                {} candidates, {} touching, {} wall couples, {} rebuilds, skin {:.4} mm",
                 self.candidate_pairs,
                 self.touching_pairs,
+                self.wall_couples,
                 self.rebuilds,
                 self.skin_m * 1e3
             )?;
@@ -174,6 +178,10 @@ pub fn run(
         touching_pairs: sim.world.get_resource::<PairLoads>().map_or(0, |p| {
             p.load.iter().filter(|l| l.force != Vec4::ZERO).count()
         }),
+        wall_couples: sim
+            .world
+            .get_resource::<WallNeighbors>()
+            .map_or(0, WallNeighbors::couples),
         rebuilds: rebuilds(&sim) - rebuilds_before,
         skin_m: sim
             .world

@@ -16,6 +16,7 @@ use crate::systems::{
     compute_pair_forces, compute_wall_forces, gather_pair_loads, permute_wall_history,
 };
 use crate::wall::WallMaterials;
+use crate::wall_neighbors::{WallNeighbors, update_wall_neighbors};
 
 /// A contact law's configuration: the `[contact]` table of a scene, chosen by its `model` key.
 ///
@@ -299,6 +300,8 @@ impl<K: PairKernel, R: RollingResistance> InstalledLaw for LawBundle<K, R> {
             if keeps_history {
                 builder.add(StepSystems::Broadphase, permute_wall_history::<K>);
             }
+            world.insert_resource(WallNeighbors::default());
+            builder.add(StepSystems::Broadphase, update_wall_neighbors::<K>);
             register_state_check(world, "walls", |w| {
                 let (walls, materials) = (
                     w.resource::<Walls>().walls.len(),

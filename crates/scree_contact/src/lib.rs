@@ -27,6 +27,7 @@ mod law;
 pub mod rolling;
 mod systems;
 pub mod wall;
+mod wall_neighbors;
 
 #[doc(hidden)]
 pub use inventory as __inventory;
@@ -89,3 +90,4 @@ pub use systems::{
     PairHistory, PairLoads, WallHistory, carry_pair_history, compute_pair_forces,
     compute_wall_forces, gather_pair_loads, permute_wall_history,
 };
+pub use wall_neighbors::{WallNeighbors, update_wall_neighbors};

@@ -17,6 +17,7 @@ use crate::lanes::{
 };
 use crate::rolling::{RollingContact, RollingResistance};
 use crate::wall::WallMaterials;
+use crate::wall_neighbors::WallNeighbors;
 use wide::CmpLt;
 
 /// Pair loops run as one task below this many pairs (about 0.1 ms of work on one core), else in
@@ -519,75 +520,89 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
 }
 
 /// Adds the particle–wall contact forces to [`Loads`], in parallel over particles, each contact
-/// with the kernel and rolling resistance of its wall's material.
+/// with the kernel and rolling resistance of its wall's material. Only the couples of the
+/// [`WallNeighbors`] are evaluated: the others are apart.
 pub fn compute_wall_forces<K: PairKernel, R: RollingResistance>(
     particles: Res<Particles>,
     walls: Res<Walls>,
     kernels: Res<WallKernels<K, R>>,
+    neighbors: Res<WallNeighbors>,
     clock: Res<SimClock>,
     mut history: ResMut<WallHistory<K>>,
     mut loads: ResMut<Loads>,
 ) {
     let nw = walls.walls.len();
     let n = particles.len();
-    history.history.resize(n * nw, K::History::default());
     let (materials, of_wall, dt) = (kernels.0.materials(), kernels.0.of_wall(), clock.dt);
     let p = &*particles;
     let walls = &walls.walls;
+    let neighbors = &*neighbors;
+    // The tasks are ranges of slots; their size follows from the particles near a wall, which
+    // is the work.
+    let task = if neighbors.particles_near() < PARALLEL_PARTICLES {
+        n.max(1)
+    } else {
+        items_per_task(n, PARALLEL_PARTICLES, PARTICLES_PER_TASK)
+    };
     let Loads { force, torque } = &mut *loads;
     force
-        .par_iter_mut()
-        .zip(torque.par_iter_mut())
-        .zip(history.history.par_chunks_mut(nw))
-        .with_min_len(items_per_task(n, PARALLEL_PARTICLES, PARTICLES_PER_TASK))
+        .par_chunks_mut(task)
+        .zip(torque.par_chunks_mut(task))
+        .zip(history.history.par_chunks_mut(task * nw))
         .enumerate()
-        .for_each(|(s, ((f, t), hist))| {
-            let v = p.velocity[s];
-            if v.w == 0.0 {
-                // A kinematic sphere moves with its wall: walls do not touch it.
-                return;
-            }
-            let x = p.position[s].truncate();
-            let r = p.position[s].w;
-            for ((wall, &m), h) in walls.iter().zip(of_wall).zip(hist.iter_mut()) {
-                let Some(c) = wall.contact(x, r) else {
-                    *h = K::History::default();
+        .for_each(|(c, ((f, t), hist))| {
+            let first = c * task;
+            for (s, near) in neighbors.in_slots(first..first + f.len()) {
+                let v = p.velocity[s];
+                if v.w == 0.0 {
+                    // A kinematic sphere moves with its wall: walls do not touch it.
                     continue;
-                };
-                let (kernel, rolling_model) = &materials[usize::from(m)];
-                // Contact point in the middle of the overlap, at R − δn/2 from the centre.
-                let lever = r - 0.5 * c.overlap;
-                let mut velocity = v.truncate() - wall.velocity_at(x - lever * c.normal);
-                if K::HAS_TANGENTIAL {
-                    velocity -= lever * p.angular_velocity[s].truncate().cross(c.normal);
                 }
-                let contact = ContactPoint {
-                    normal: c.normal,
-                    overlap: c.overlap,
-                    velocity,
-                    effective_radius: r,
-                    effective_mass: 1.0 / v.w,
-                };
-                let cf = kernel.force(&contact, h, dt);
-                *f += (cf.normal * c.normal + cf.tangential).extend(0.0);
-                if K::HAS_TANGENTIAL {
-                    *t += (lever * cf.tangential.cross(c.normal)).extend(0.0);
-                }
-                if R::SPIN_CAP || R::PAIR_TORQUE {
-                    let w = p.angular_velocity[s];
-                    let c = RollingContact {
-                        normal: c.normal,
-                        relative_spin: w.truncate() - wall.motion.angular_velocity,
-                        normal_force: cf.normal.abs(),
-                        effective_radius: r,
-                        radius: r,
-                        inverse_inertia: w.w,
-                        dt,
+                let (f, t) = (&mut f[s - first], &mut t[s - first]);
+                let x = p.position[s].truncate();
+                let r = p.position[s].w;
+                for &w in near {
+                    let (wall, m) = (&walls[w as usize], of_wall[w as usize]);
+                    let h = &mut hist[(s - first) * nw + w as usize];
+                    let Some(c) = wall.contact(x, r) else {
+                        *h = K::History::default();
+                        continue;
                     };
-                    if R::SPIN_CAP {
-                        t.w += rolling_model.own_spin_magnitude(&c);
-                    } else {
-                        *t += rolling_model.pair_torque(&c).extend(0.0);
+                    let (kernel, rolling_model) = &materials[usize::from(m)];
+                    // Contact point in the middle of the overlap, at R − δn/2 from the centre.
+                    let lever = r - 0.5 * c.overlap;
+                    let mut velocity = v.truncate() - wall.velocity_at(x - lever * c.normal);
+                    if K::HAS_TANGENTIAL {
+                        velocity -= lever * p.angular_velocity[s].truncate().cross(c.normal);
+                    }
+                    let contact = ContactPoint {
+                        normal: c.normal,
+                        overlap: c.overlap,
+                        velocity,
+                        effective_radius: r,
+                        effective_mass: 1.0 / v.w,
+                    };
+                    let cf = kernel.force(&contact, h, dt);
+                    *f += (cf.normal * c.normal + cf.tangential).extend(0.0);
+                    if K::HAS_TANGENTIAL {
+                        *t += (lever * cf.tangential.cross(c.normal)).extend(0.0);
+                    }
+                    if R::SPIN_CAP || R::PAIR_TORQUE {
+                        let w = p.angular_velocity[s];
+                        let c = RollingContact {
+                            normal: c.normal,
+                            relative_spin: w.truncate() - wall.motion.angular_velocity,
+                            normal_force: cf.normal.abs(),
+                            effective_radius: r,
+                            radius: r,
+                            inverse_inertia: w.w,
+                            dt,
+                        };
+                        if R::SPIN_CAP {
+                            t.w += rolling_model.own_spin_magnitude(&c);
+                        } else {
+                            *t += rolling_model.pair_torque(&c).extend(0.0);
+                        }
                     }
                 }
             }

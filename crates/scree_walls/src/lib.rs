@@ -228,6 +228,26 @@ impl Wall {
         }
     }
 
+    /// Whether a sphere of centre `x` (m) and radius `r` (m) is within `margin` (m) of touching
+    /// the wall: true wherever [`Wall::contact`] finds a contact, and for gaps below `margin`.
+    /// The wall neighbour list keeps the spheres that may touch before they move `margin`.
+    #[inline]
+    pub fn may_touch(&self, x: Vec3, r: Real, margin: Real) -> bool {
+        match self.shape {
+            WallShape::Plane { point, normal } => (x - point).dot(normal) < r + margin,
+            WallShape::Cylinder {
+                point,
+                axis,
+                radius,
+            } => {
+                let rel = x - point;
+                let radial = rel - rel.dot(axis) * axis;
+                let inner = radius - r - margin;
+                inner <= 0.0 || radial.length_squared() > inner * inner
+            }
+        }
+    }
+
     /// Velocity of the wall's material at `point`, m/s.
     #[inline]
     pub fn velocity_at(&self, point: Vec3) -> Vec3 {
@@ -392,6 +412,50 @@ mod tests {
                 .contact(Vec3::new(0.07, 0.0, 0.0), 0.0015)
                 .is_none()
         );
+    }
+
+    #[test]
+    fn may_touch_holds_every_contact_and_the_gaps_below_the_margin() {
+        let plane = Wall {
+            name: "floor".into(),
+            shape: WallShape::Plane {
+                point: Vec3::ZERO,
+                normal: Vec3::Y,
+            },
+            motion: WallMotion::default(),
+            contact: Default::default(),
+        };
+        let (r, margin) = (0.0015, 1e-4);
+        for wall in [plane, cylinder(Vec3::ZERO)] {
+            // Centres along the wall's normal through the origin's side, from overlapping to
+            // well apart: the gap to the surface is `r + margin` at the switch.
+            let surface_gap = |x: Vec3| match wall.shape {
+                WallShape::Plane { .. } => x.y - r,
+                WallShape::Cylinder { radius, .. } => radius - x.x - r,
+            };
+            for k in 0..=400 {
+                let offset = 1e-3 * k as Real / 400.0;
+                let x = match wall.shape {
+                    WallShape::Plane { .. } => Vec3::new(0.3, offset, -0.2),
+                    WallShape::Cylinder { radius, .. } => Vec3::new(radius - offset, 0.0, 0.3),
+                };
+                let gap = surface_gap(x);
+                let near = wall.may_touch(x, r, margin);
+                if wall.contact(x, r).is_some() {
+                    assert!(near, "{}: a contact at {x} not kept", wall.name);
+                }
+                if (gap - margin).abs() > 1e-12 {
+                    assert_eq!(
+                        near,
+                        gap < margin,
+                        "{}: gap {gap} m, margin {margin} m",
+                        wall.name
+                    );
+                }
+            }
+        }
+        // A sphere wider than the cylinder's inner radius less the margin is near everywhere.
+        assert!(cylinder(Vec3::ZERO).may_touch(Vec3::ZERO, 0.07, 0.01));
     }
 
     #[test]
