@@ -25,8 +25,11 @@ use wide::CmpLt;
 const PARALLEL_PAIRS: usize = 4096;
 /// The most pairs per rayon task of a parallel pair loop.
 const PAIRS_PER_TASK: usize = 2048;
-/// Particle loops (gather, walls) run as one task below this many particles.
+/// The gather runs as one task below this many particles.
 const PARALLEL_PARTICLES: usize = 4096;
+/// The wall loop runs as one task below this many particles near a wall (about 0.1 ms of work
+/// on one core, a contact or two each).
+const PARALLEL_WALL_PARTICLES: usize = 1024;
 /// The most particles per rayon task of a parallel gather or wall loop.
 const PARTICLES_PER_TASK: usize = 1024;
 
@@ -537,12 +540,12 @@ pub fn compute_wall_forces<K: PairKernel, R: RollingResistance>(
     let p = &*particles;
     let walls = &walls.walls;
     let neighbors = &*neighbors;
-    // The tasks are ranges of slots; their size follows from the particles near a wall, which
-    // is the work.
-    let task = if neighbors.particles_near() < PARALLEL_PARTICLES {
+    // The tasks are ranges of slots; whether to split follows from the particles near a wall,
+    // which are the work.
+    let task = if neighbors.particles_near() < PARALLEL_WALL_PARTICLES {
         n.max(1)
     } else {
-        items_per_task(n, PARALLEL_PARTICLES, PARTICLES_PER_TASK)
+        items_per_task(n, 0, PARTICLES_PER_TASK)
     };
     let Loads { force, torque } = &mut *loads;
     force
