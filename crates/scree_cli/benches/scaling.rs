@@ -63,8 +63,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let config = scree_engine::checkpoint_config(&checkpoint, &[], &[], "a benchmark")?;
         // Twenty steps first, for the particle count (and to touch the memory once).
         let particles = bench::run(&config, Some(&checkpoint), 20)?.particles as u64;
-        // About 3e7 particle-steps per case, within [100, steps].
-        let n = (30_000_000 / particles.max(1)).clamp(100, steps);
+        // About 1e8 particle-steps per case (enough rebuilds in the largest), within
+        // [100, steps].
+        let n = (100_000_000 / particles.max(1)).clamp(100, steps);
         for &t in &threads {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
             let report = pool.install(|| bench::run(&config, Some(&checkpoint), n))?;
