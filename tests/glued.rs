@@ -59,15 +59,13 @@ fn setup(free: &[ParticleInit], glued: &[ParticleInit], wall: Wall) -> SceneSetu
 
 /// A fixed plane far below, which no sphere touches.
 fn far_floor() -> Wall {
-    Wall {
-        name: "floor".into(),
-        shape: WallShape::Plane {
+    Wall::fixed(
+        "floor",
+        WallShape::Plane {
             point: Vec3::new(0.0, -1.0, 0.0),
             normal: Vec3::Y,
         },
-        motion: WallMotion::default(),
-        contact: Default::default(),
-    }
+    )
 }
 
 #[test]

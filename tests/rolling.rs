@@ -20,7 +20,7 @@ use scree_testkit::elastic::effective_shear_modulus;
 use scree_testkit::hertz::{HertzImpact, contact_radius};
 use scree_testkit::mindlin::initial_tangential_stiffness;
 use scree_tests::{BASE, BASE_RADIUS, ImpactSpec, Target, by_id, rel, zhou_contact};
-use scree_walls::{Wall, WallMotion, WallShape};
+use scree_walls::{Wall, WallShape};
 
 const G: Real = 9.81;
 const MU_R: Real = 0.1;
@@ -49,15 +49,13 @@ fn rolling_sphere_decelerates_at_five_sevenths_mu_r_g_over_r() {
     });
     let setup = SceneSetup {
         particles,
-        walls: vec![Wall {
-            name: "floor".into(),
-            shape: WallShape::Plane {
+        walls: vec![Wall::fixed(
+            "floor",
+            WallShape::Plane {
                 point: Vec3::ZERO,
                 normal: Vec3::Y,
             },
-            motion: WallMotion::default(),
-            contact: Default::default(),
-        }],
+        )],
         gravity: Vec3::new(0.0, -G, 0.0),
         periodic: Default::default(),
         glued: Default::default(),

@@ -33,7 +33,7 @@ use scree_testkit::mindlin::{
 use scree_tests::{
     BASE, BASE_RADIUS, ImpactSpec, Target, bisect, by_id, geometry, rel, zhou_contact,
 };
-use scree_walls::{Wall, WallMotion, WallShape};
+use scree_walls::{Wall, WallShape};
 
 /// The law of `contact` (a `[contact]` table), parsed as a trait object.
 fn law(contact: &str) -> Box<dyn ContactLaw> {
@@ -317,15 +317,13 @@ fn split(sim: &Simulation, n: Vec3) -> (Real, Real) {
 #[test]
 fn engine_forgets_the_history_when_a_contact_opens() {
     let (r, d0, u) = (BASE_RADIUS, 1e-5, 0.05);
-    let floor = Wall {
-        name: "floor".into(),
-        shape: WallShape::Plane {
+    let floor = Wall::fixed(
+        "floor",
+        WallShape::Plane {
             point: Vec3::ZERO,
             normal: Vec3::Y,
         },
-        motion: WallMotion::default(),
-        contact: Default::default(),
-    };
+    );
     let cases = [
         (
             "pair",

@@ -113,15 +113,13 @@ fn config_of(case: &LawCase, text: &str) -> SceneConfig {
 
 /// The plane y = 1 m facing down, far from the spheres of the checks, with no table of its own.
 fn ceiling() -> Wall {
-    Wall {
-        name: "ceiling".into(),
-        shape: WallShape::Plane {
+    Wall::fixed(
+        "ceiling",
+        WallShape::Plane {
             point: Vec3::Y,
             normal: -Vec3::Y,
         },
-        motion: WallMotion::default(),
-        contact: toml::Table::new(),
-    }
+    )
 }
 
 /// A value of the wall key `k` inside its range: `factor` (near 1) times the example's value

@@ -173,6 +173,17 @@ impl Wall {
         Ok(self)
     }
 
+    /// A wall named `name` of shape `shape` (unit normal or axis), at rest, with the
+    /// `[contact.wall]` parameters: for scenes built in code.
+    pub fn fixed(name: &str, shape: WallShape) -> Self {
+        Self {
+            name: name.into(),
+            shape,
+            motion: WallMotion::default(),
+            contact: toml::Table::new(),
+        }
+    }
+
     /// True when the motion moves the surface itself, so [`advance_walls`] must update it.
     pub fn geometry_moves(&self) -> bool {
         let m = &self.motion;
@@ -207,8 +218,7 @@ impl Wall {
                 axis,
                 radius,
             } => {
-                let rel = x - point;
-                let radial = rel - rel.dot(axis) * axis;
+                let radial = radial_offset(x, point, axis);
                 let dist2 = radial.length_squared();
                 // Most spheres are well inside: reject them before the square root.
                 let inner = radius - r;
@@ -240,10 +250,8 @@ impl Wall {
                 axis,
                 radius,
             } => {
-                let rel = x - point;
-                let radial = rel - rel.dot(axis) * axis;
                 let inner = radius - r - margin;
-                inner <= 0.0 || radial.length_squared() > inner * inner
+                inner <= 0.0 || radial_offset(x, point, axis).length_squared() > inner * inner
             }
         }
     }
@@ -335,6 +343,14 @@ impl GluedParticles {
     }
 }
 
+/// The part of `x − point` (m) perpendicular to the unit `axis`: a point's offset from a
+/// cylinder's axis, m.
+#[inline]
+fn radial_offset(x: Vec3, point: Vec3, axis: Vec3) -> Vec3 {
+    let rel = x - point;
+    rel - rel.dot(axis) * axis
+}
+
 impl WallMotion {
     /// Where the rigid motion carries `point` (m) in `dt` seconds:
     /// x′ = c + v·dt + R(ω·dt)(x − c).
@@ -416,15 +432,13 @@ mod tests {
 
     #[test]
     fn may_touch_holds_every_contact_and_the_gaps_below_the_margin() {
-        let plane = Wall {
-            name: "floor".into(),
-            shape: WallShape::Plane {
+        let plane = Wall::fixed(
+            "floor",
+            WallShape::Plane {
                 point: Vec3::ZERO,
                 normal: Vec3::Y,
             },
-            motion: WallMotion::default(),
-            contact: Default::default(),
-        };
+        );
         let (r, margin) = (0.0015, 1e-4);
         for wall in [plane, cylinder(Vec3::ZERO)] {
             // Centres along the wall's normal through the origin's side, from overlapping to

@@ -11,7 +11,7 @@ use scree_checkpoint::Checkpoint;
 use scree_config::{ParticleCount, Scene, SceneConfig, SceneRegistration, SceneSetup};
 use scree_core::{ConfigError, ConfigResult, ParticleInit, Particles, Real, Vec3, format_number};
 use scree_engine::{RunError, RunOptions, RunOutcome, SceneRunner, Simulation, check_output_dir};
-use scree_walls::{Wall, WallMotion, WallShape};
+use scree_walls::{Wall, WallShape};
 use serde::{Deserialize, Serialize};
 
 /// Steps per Hertz collision time of the default time step of an impact.
@@ -100,15 +100,13 @@ impl Scene for ImpactScene {
                     self.speed * dir,
                     self.spin,
                 ));
-                walls.push(Wall {
-                    name: "target".into(),
-                    shape: WallShape::Plane {
+                walls.push(Wall::fixed(
+                    "target",
+                    WallShape::Plane {
                         point: Vec3::ZERO,
                         normal: Vec3::Y,
                     },
-                    motion: WallMotion::default(),
-                    contact: Default::default(),
-                });
+                ));
             }
             ImpactTarget::Sphere => {
                 let half = Vec3::new(0.0, r + 0.5 * gap, 0.0);

@@ -13,7 +13,7 @@ use rand_pcg::Pcg64;
 use scree_broadphase::PeriodicBox;
 use scree_config::{ParticleCount, Scene, SceneConfig, SceneRegistration, SceneSetup};
 use scree_core::{ConfigError, ConfigResult, ParticleInit, Particles, Real, StepSchedule, Vec3};
-use scree_walls::{Wall, WallMotion, WallShape};
+use scree_walls::{Wall, WallShape};
 use serde::{Deserialize, Serialize};
 
 /// `[scene] type = "box"`.
@@ -130,12 +130,10 @@ impl Scene for SettlingBox {
                 ("low", Vec3::ZERO, normal),
                 ("high", normal * self.size[k], -normal),
             ] {
-                walls.push(Wall {
-                    name: format!("{name}_{side}"),
-                    shape: WallShape::Plane { point, normal: n },
-                    motion: WallMotion::default(),
-                    contact: Default::default(),
-                });
+                walls.push(Wall::fixed(
+                    &format!("{name}_{side}"),
+                    WallShape::Plane { point, normal: n },
+                ));
             }
         }
         Ok(SceneSetup {
