@@ -547,6 +547,11 @@ pub fn compute_wall_forces<K: PairKernel, R: RollingResistance>(
     } else {
         items_per_task(n, 0, PARTICLES_PER_TASK)
     };
+    debug_assert_eq!(
+        history.history.len(),
+        n * nw,
+        "update_wall_neighbors sizes the wall history"
+    );
     let Loads { force, torque } = &mut *loads;
     force
         .par_chunks_mut(task)

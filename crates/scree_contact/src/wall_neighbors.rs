@@ -1,7 +1,7 @@
 //! The particle–wall couples that may touch until the next neighbour-list rebuild.
 //!
-//! Most spheres of a bed are far from every wall: in the base drum two couples in three are
-//! farther than the skin. The wall system evaluates only the couples this list holds; the list
+//! Most spheres of a bed are far from every wall: in the base drum the list holds about 1500 of
+//! the 20,496 couples. The wall system evaluates only the couples this list holds; the list
 //! is made again at every rebuild of the [`NeighborList`], whose skin check bounds how far a
 //! sphere moves (and grows) before the next one, so a couple left out cannot touch before then.
 //! Couples left out keep the default history, as a couple apart always does, so the wall forces
@@ -15,8 +15,9 @@ use scree_walls::Walls;
 use crate::kernel::PairKernel;
 use crate::systems::WallHistory;
 
-/// The couples of [`Walls`] and particle slots that may touch, grouped by slot (inserted only
-/// when the scene has walls; not state: a resumed run makes it on its first step).
+/// The couples of [`Walls`] and particle slots that may touch, grouped by slot (inserted by the
+/// CPU backend only when the scene has walls; not state: a resumed run makes it on its first
+/// step).
 #[derive(Resource, Debug, Clone, Default, PartialEq)]
 pub struct WallNeighbors {
     /// Slots of the particles near some wall, increasing.
@@ -77,8 +78,9 @@ impl WallNeighbors {
 /// couples within the margin of touching, every couple of a wall whose geometry moves, and the
 /// default history for every couple left out (a couple that far does not touch now). On the
 /// step of a rebuild the particles sit where the skin check measures from, so the margin is
-/// half the skin; on any other step (the first of a resumed run) they may already have moved
-/// up to that much, and the margin is the whole skin.
+/// half the skin (and a relative 1e-9 for round-off); on any other step (the first of a resumed
+/// run, a wall that started or stopped moving) they may already have moved up to that much,
+/// and the margin is the whole skin.
 pub fn update_wall_neighbors<K: PairKernel>(
     particles: Res<Particles>,
     walls: Res<Walls>,
@@ -96,7 +98,7 @@ pub fn update_wall_neighbors<K: PairKernel>(
         0.5 * list.skin()
     } else {
         list.skin()
-    };
+    } * (1.0 + 1e-9);
     let WallNeighbors {
         slots,
         start,

@@ -441,14 +441,15 @@ mod tests {
         );
         let (r, margin) = (0.0015, 1e-4);
         for wall in [plane, cylinder(Vec3::ZERO)] {
-            // Centres along the wall's normal through the origin's side, from overlapping to
-            // well apart: the gap to the surface is `r + margin` at the switch.
+            let mut apart = 0;
+            // Centres along the wall's normal, from overlapping by the whole radius to 2.5 mm
+            // apart: `may_touch` switches where the gap to the surface is `margin`.
             let surface_gap = |x: Vec3| match wall.shape {
                 WallShape::Plane { .. } => x.y - r,
                 WallShape::Cylinder { radius, .. } => radius - x.x - r,
             };
             for k in 0..=400 {
-                let offset = 1e-3 * k as Real / 400.0;
+                let offset = 4e-3 * k as Real / 400.0;
                 let x = match wall.shape {
                     WallShape::Plane { .. } => Vec3::new(0.3, offset, -0.2),
                     WallShape::Cylinder { radius, .. } => Vec3::new(radius - offset, 0.0, 0.3),
@@ -466,7 +467,9 @@ mod tests {
                         wall.name
                     );
                 }
+                apart += usize::from(gap > margin);
             }
+            assert!(apart > 100, "{}: only {apart} centres apart", wall.name);
         }
         // A sphere wider than the cylinder's inner radius less the margin is near everywhere.
         assert!(cylinder(Vec3::ZERO).may_touch(Vec3::ZERO, 0.07, 0.01));
