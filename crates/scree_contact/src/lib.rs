@@ -87,7 +87,7 @@ macro_rules! register_law {
 }
 
 pub use systems::{
-    PairHistory, PairLoads, WallHistory, carry_pair_history, compute_pair_forces,
+    PairHistory, PairLoad, PairLoads, WallHistory, carry_pair_history, compute_pair_forces,
     compute_wall_forces, gather_pair_loads, permute_wall_history,
 };
 pub use wall_neighbors::{WallNeighbors, update_wall_neighbors};

@@ -472,7 +472,19 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
         .for_each(|(c, (force, torque))| {
             for (s, (f, t)) in (c * task..).zip(force.iter_mut().zip(torque.iter_mut())) {
                 let own = l.row_start[s] as usize..l.row_start[s + 1] as usize;
-                let other = &l.as_j_pairs[l.as_j_start[s] as usize..l.as_j_start[s + 1] as usize];
+                let as_j = l.as_j_start[s] as usize..l.as_j_start[s + 1] as usize;
+                // The records read as j are scattered over the whole pair list: ask for those
+                // of some particles ahead now, so that they arrive while these are summed.
+                let ahead = l
+                    .as_j_pairs
+                    .get(as_j.start + GATHER_PREFETCH..as_j.end + GATHER_PREFETCH);
+                for &k in ahead.unwrap_or(&[]) {
+                    prefetch(&pl[k as usize]);
+                    if R::PAIR_TORQUE {
+                        prefetch(&pr[k as usize]);
+                    }
+                }
+                let other = &l.as_j_pairs[as_j];
                 // One pass over each side: the force and the torque arm share a cache line.
                 let radius = pos[s].w;
                 let lever = |q: Vec4| (radius - q.w) * q.truncate();
@@ -520,6 +532,20 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
                 *t = tsum.extend(rolling);
             }
         });
+}
+
+/// How many entries of the as-j pair list ahead [`gather_pair_loads`] prefetches their records
+/// (some eight particles ahead: a particle is j in about two pairs).
+const GATHER_PREFETCH: usize = 16;
+
+/// Asks the processor to bring `value`'s cache line in for a read (a hint; nothing on targets
+/// without SSE's prefetch).
+#[inline(always)]
+fn prefetch<T>(value: &T) {
+    #[cfg(target_feature = "sse")]
+    safe_arch::prefetch_t0(value);
+    #[cfg(not(target_feature = "sse"))]
+    let _ = value;
 }
 
 /// Adds the particle–wall contact forces to [`Loads`], in parallel over particles, each contact

@@ -1,0 +1,199 @@
+//! The per-particle sums of the contact set (`compute_pair_forces`, then `gather_pair_loads`):
+//! each particle's force and torque are the sums of its pairs' records, whatever the split of
+//! the loops into tasks.
+//!
+//! Every record and every load is set to NaN before the two systems run, so a record left
+//! unwritten or a particle left unsummed shows. The scene is 10 000 spheres of
+//! `configs/box/settling_10k.toml`, periodic in x and z (pairs across the periodic boundary lie
+//! far apart in slot order), fallen onto each other under 1000 m/s² for 1500 steps. The contact
+//! set is then run again on that state in pools of 1 to 8 threads, from the same history, and
+//! each particle's loads must be (a) bitwise the same on every thread count and (b) the sums of
+//! the records, added here pair by pair (the gather adds them particle by particle), to
+//! round-off (1e-12 of the sum of the magnitudes). Both rolling models are covered: Zhou's
+//! own-spin torque (sums of normal forces) and the Hertz–Mindlin law's relative-spin torque (a
+//! rolling record per pair).
+
+use bevy_ecs::system::RunSystemOnce;
+use scree_broadphase::NeighborList;
+use scree_contact::{
+    OwnSpinCap, PairHistory, PairKernel, PairLoad, PairLoads, RelativeSpin, RollingResistance,
+    compute_pair_forces, gather_pair_loads,
+};
+use scree_core::{Loads, Particles, Vec3, Vec4};
+use scree_engine::Simulation;
+use scree_law_hertz_mindlin::HertzMindlinKernel;
+use scree_law_zhou_hertz_mindlin::ZhouKernel;
+use scree_tests::{config_file, scene};
+
+/// The fallen bed of 10 000 spheres with the contact table `contact` (TOML lines).
+fn fallen_bed(contact: Option<&str>) -> Simulation {
+    let mut text = config_file("box/settling_10k.toml");
+    if let Some(contact) = contact {
+        let start = text.find("[contact]").unwrap();
+        let end = start + text[start..].find("\n[time]").unwrap();
+        text.replace_range(start..end, contact);
+    }
+    let config = scene(
+        &text,
+        &[
+            "scene.particles=10000",
+            "scene.periodic=[\"x\", \"z\"]",
+            "scene.gravity=[0.0, -1000.0, 0.0]",
+            "time.dt=4e-6",
+        ],
+    );
+    let mut sim = Simulation::new(&config).unwrap();
+    sim.run(1500);
+    sim
+}
+
+/// Force and torque of every particle after one run of the contact set of kernel `K` and rolling
+/// model `R` on `threads` threads, from the history `history`, with every record and load NaN
+/// before it.
+fn pair_loop<K: PairKernel, R: RollingResistance>(
+    sim: &mut Simulation,
+    history: &PairHistory<K>,
+    threads: usize,
+) -> (Vec<Vec4>, Vec<Vec4>) {
+    let nan = Vec4::splat(f64::NAN);
+    let world = &mut sim.world;
+    world.insert_resource(history.clone());
+    {
+        let mut pairs = world.resource_mut::<PairLoads>();
+        pairs.load.fill(PairLoad {
+            force: nan,
+            torque_arm: nan,
+        });
+        pairs.rolling.fill(nan);
+    }
+    {
+        let mut loads = world.resource_mut::<Loads>();
+        loads.force.fill(nan);
+        loads.torque.fill(nan);
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        world.run_system_once(compute_pair_forces::<K, R>).unwrap();
+        world.run_system_once(gather_pair_loads::<K, R>).unwrap();
+    });
+    let loads = world.resource::<Loads>();
+    (loads.force.clone(), loads.torque.clone())
+}
+
+/// The largest difference between `force` and the sums of the records, in units of the sum of
+/// the magnitudes summed (per particle and component).
+fn worst_sum_error<K: PairKernel, R: RollingResistance>(
+    sim: &Simulation,
+    force: &[Vec4],
+    torque: &[Vec4],
+) -> f64 {
+    let world = &sim.world;
+    let (p, l, pairs) = (
+        world.resource::<Particles>(),
+        world.resource::<NeighborList>(),
+        world.resource::<PairLoads>(),
+    );
+    let n = p.len();
+    let (mut f, mut t) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
+    let (mut f_scale, mut t_scale) = (vec![Vec3::ZERO; n], vec![Vec3::ZERO; n]);
+    // Pair by pair (not particle by particle, as the loop does).
+    for k in 0..l.len() {
+        let (i, j) = (l.i[k] as usize, l.j[k] as usize);
+        let load = pairs.load[k];
+        let force = load.force.truncate();
+        f[i] += force;
+        f[j] -= force;
+        f_scale[i] += force.abs();
+        f_scale[j] += force.abs();
+        if K::HAS_TANGENTIAL {
+            for (s, lever) in [
+                (i, p.position[i].w - load.torque_arm.w),
+                (j, p.position[j].w - load.torque_arm.w),
+            ] {
+                let arm = lever * load.torque_arm.truncate();
+                t[s] += arm;
+                t_scale[s] += arm.abs();
+            }
+        }
+        if R::PAIR_TORQUE {
+            let rolling = pairs.rolling[k].truncate();
+            t[i] += rolling;
+            t[j] -= rolling;
+            t_scale[i] += rolling.abs();
+            t_scale[j] += rolling.abs();
+        }
+    }
+    let mut worst: f64 = 0.0;
+    for s in 0..n {
+        for (got, want, scale) in [
+            (force[s].truncate(), f[s], f_scale[s]),
+            (torque[s].truncate(), t[s], t_scale[s]),
+        ] {
+            for c in 0..3 {
+                let err = (got[c] - want[c]).abs() / scale[c].max(f64::MIN_POSITIVE);
+                worst = worst.max(if err.is_nan() { f64::INFINITY } else { err });
+            }
+        }
+    }
+    worst
+}
+
+/// Runs the contact set on 1, 2, 3 and 8 threads on the fallen bed and checks its sums.
+fn check_sums<K: PairKernel, R: RollingResistance>(contact: Option<&str>) {
+    let mut sim = fallen_bed(contact);
+    let history = sim.world.resource::<PairHistory<K>>().clone();
+    let pairs = sim.world.resource::<NeighborList>().len();
+    let (one_force, one_torque) = pair_loop::<K, R>(&mut sim, &history, 1);
+    let touching = sim
+        .world
+        .resource::<PairLoads>()
+        .load
+        .iter()
+        .filter(|l| l.force != Vec4::ZERO)
+        .count();
+    assert!(
+        pairs > 20_000 && touching > 5_000,
+        "a bed with contacts: {pairs} pairs, {touching} touching"
+    );
+    let error = worst_sum_error::<K, R>(&sim, &one_force, &one_torque);
+    println!("{pairs} pairs, {touching} touching; 1 thread: worst sum error {error:.2e}");
+    assert!(
+        error < 1e-12,
+        "1 thread: loads differ from the sums of the records by {error:.2e}"
+    );
+    for threads in [2, 3, 8] {
+        let (force, torque) = pair_loop::<K, R>(&mut sim, &history, threads);
+        let error = worst_sum_error::<K, R>(&sim, &force, &torque);
+        assert!(
+            error < 1e-12,
+            "{threads} threads: loads differ from the sums of the records by {error:.2e}"
+        );
+        let differing = (0..force.len())
+            .filter(|&s| {
+                force[s].to_array().map(f64::to_bits) != one_force[s].to_array().map(f64::to_bits)
+                    || torque[s].to_array().map(f64::to_bits)
+                        != one_torque[s].to_array().map(f64::to_bits)
+            })
+            .count();
+        assert_eq!(
+            differing, 0,
+            "{differing} particles' loads differ between 1 and {threads} threads"
+        );
+    }
+}
+
+#[test]
+fn pair_sums_with_own_spin_rolling() {
+    check_sums::<ZhouKernel, OwnSpinCap>(None);
+}
+
+#[test]
+fn pair_sums_with_relative_spin_rolling() {
+    check_sums::<HertzMindlinKernel, RelativeSpin>(Some(
+        "[contact]\nmodel = \"hertz_mindlin\"\nyoung_modulus = 1.0e7\npoisson_ratio = 0.5\n\
+         restitution = 0.9\nsliding_friction = 0.5\nrolling_friction = 0.004\n",
+    ));
+}
