@@ -464,6 +464,7 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
     let pl = &pairs.load;
     let pr = &pairs.rolling;
     let pos = &particles.position;
+    let far = std::mem::size_of_val(&pl[..]) > PREFETCH_ABOVE_BYTES;
     let task = items_per_task(n, PARALLEL_PARTICLES, PARTICLES_PER_TASK);
     force
         .par_chunks_mut(task)
@@ -473,15 +474,18 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
             for (s, (f, t)) in (c * task..).zip(force.iter_mut().zip(torque.iter_mut())) {
                 let own = l.row_start[s] as usize..l.row_start[s + 1] as usize;
                 let as_j = l.as_j_start[s] as usize..l.as_j_start[s + 1] as usize;
-                // The records read as j are scattered over the whole pair list: ask for those
-                // of some particles ahead now, so that they arrive while these are summed.
-                let ahead = l
-                    .as_j_pairs
-                    .get(as_j.start + GATHER_PREFETCH..as_j.end + GATHER_PREFETCH);
-                for &k in ahead.unwrap_or(&[]) {
-                    prefetch(&pl[k as usize]);
-                    if R::PAIR_TORQUE {
-                        prefetch(&pr[k as usize]);
+                // The records read as j are scattered over the pair list: where they outgrow
+                // the cache, ask for those of some particles ahead now, so that they arrive
+                // while these are summed.
+                if far {
+                    let ahead = l
+                        .as_j_pairs
+                        .get(as_j.start + GATHER_PREFETCH..as_j.end + GATHER_PREFETCH);
+                    for &k in ahead.unwrap_or(&[]) {
+                        prefetch(&pl[k as usize]);
+                        if R::PAIR_TORQUE {
+                            prefetch(&pr[k as usize]);
+                        }
                     }
                 }
                 let other = &l.as_j_pairs[as_j];
@@ -537,6 +541,12 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
 /// How many entries of the as-j pair list ahead [`gather_pair_loads`] prefetches their records
 /// (some eight particles ahead: a particle is j in about two pairs).
 const GATHER_PREFETCH: usize = 16;
+
+/// The gather prefetches only when the pair records take more than this, bytes: below it they
+/// stay in a core's L2 cache from the pair loop on (the base drum's 1.4 MB do), and the
+/// prefetches cost more than they save (0.975× on the base drum, against 1.20× on the 1 mm drum's
+/// 48 MB).
+const PREFETCH_ABOVE_BYTES: usize = 2 << 20;
 
 /// Asks the processor to bring `value`'s cache line in for a read (a hint; nothing on targets
 /// without SSE's prefetch).
