@@ -542,10 +542,10 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
 /// (some eight particles ahead: a particle is j in about two pairs).
 const GATHER_PREFETCH: usize = 16;
 
-/// The gather prefetches only when the pair records take more than this, bytes: below it they
-/// stay in a core's L2 cache from the pair loop on (the base drum's 1.4 MB do), and the
-/// prefetches cost more than they save (0.975× on the base drum, against 1.20× on the 1 mm drum's
-/// 48 MB).
+/// The gather prefetches only when the pair records take more than this, bytes (a core's L2
+/// cache or two): below it they are still in cache from the pair loop (the base drum's 1.4 MB
+/// are), and the prefetches cost more than they save (the contact set 0.975× as fast on the base
+/// drum, against 1.20× on the 1 mm drum's 48 MB; `docs/performance.md`).
 const PREFETCH_ABOVE_BYTES: usize = 2 << 20;
 
 /// Asks the processor to bring `value`'s cache line in for a read (a hint; nothing on targets
