@@ -11,20 +11,14 @@
 
 use scree_config::SceneConfig;
 use scree_engine::Simulation;
-use scree_tests::{by_id, config_file, scene};
+use scree_tests::{FALLING_PERIODIC_BOX, by_id, config_file, scene};
 
 const STEPS: u64 = 500;
 
 fn config(seed: u64) -> SceneConfig {
     scene(
         &config_file("box/settling_10k.toml"),
-        &[
-            "scene.particles=10000",
-            "scene.periodic=[\"x\", \"z\"]",
-            "scene.gravity=[0.0, -1000.0, 0.0]",
-            "time.dt=4e-6",
-            &format!("seed={seed}"),
-        ],
+        &[FALLING_PERIODIC_BOX, &[&format!("seed={seed}")]].concat(),
     )
 }
 

@@ -23,7 +23,7 @@ use scree_core::{Loads, Particles, Vec3, Vec4};
 use scree_engine::Simulation;
 use scree_law_hertz_mindlin::HertzMindlinKernel;
 use scree_law_zhou_hertz_mindlin::ZhouKernel;
-use scree_tests::{config_file, scene};
+use scree_tests::{FALLING_PERIODIC_BOX, config_file, scene};
 
 /// The fallen bed of 10 000 spheres with the contact table `contact` (TOML lines).
 fn fallen_bed(contact: Option<&str>) -> Simulation {
@@ -33,15 +33,7 @@ fn fallen_bed(contact: Option<&str>) -> Simulation {
         let end = start + text[start..].find("\n[time]").unwrap();
         text.replace_range(start..end, contact);
     }
-    let config = scene(
-        &text,
-        &[
-            "scene.particles=10000",
-            "scene.periodic=[\"x\", \"z\"]",
-            "scene.gravity=[0.0, -1000.0, 0.0]",
-            "time.dt=4e-6",
-        ],
-    );
+    let config = scene(&text, FALLING_PERIODIC_BOX);
     let mut sim = Simulation::new(&config).unwrap();
     sim.run(1500);
     sim
@@ -147,13 +139,7 @@ fn check_sums<K: PairKernel, R: RollingResistance>(contact: Option<&str>) {
     let history = sim.world.resource::<PairHistory<K>>().clone();
     let pairs = sim.world.resource::<NeighborList>().len();
     let (one_force, one_torque) = pair_loop::<K, R>(&mut sim, &history, 1);
-    let touching = sim
-        .world
-        .resource::<PairLoads>()
-        .load
-        .iter()
-        .filter(|l| l.force != Vec4::ZERO)
-        .count();
+    let touching = sim.world.resource::<PairLoads>().touching_count();
     assert!(
         pairs > 20_000 && touching > 5_000,
         "a bed with contacts: {pairs} pairs, {touching} touching"

@@ -26,6 +26,16 @@ pub const BASE: Material = Material {
 /// Sphere radius of the base case, m (3 mm spheres).
 pub const BASE_RADIUS: Real = 1.5e-3;
 
+/// Overrides of `configs/box/settling_10k.toml` that make its 10 000 spheres fall onto each
+/// other within a few hundred steps: periodic in x and z (pairs across the boundary lie far
+/// apart in slot order), gravity 1000 m/s², dt = 4 µs (within the scene's stability bound).
+pub const FALLING_PERIODIC_BOX: &[&str] = &[
+    "scene.particles=10000",
+    "scene.periodic=[\"x\", \"z\"]",
+    "scene.gravity=[0.0, -1000.0, 0.0]",
+    "time.dt=4e-6",
+];
+
 /// Parses a scene from TOML text with overrides; panics with the config error.
 pub fn scene(text: &str, overrides: &[&str]) -> SceneConfig {
     let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();

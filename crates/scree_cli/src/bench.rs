@@ -7,7 +7,7 @@ use scree_broadphase::NeighborList;
 use scree_checkpoint::Checkpoint;
 use scree_config::SceneConfig;
 use scree_contact::{PairLoads, WallNeighbors};
-use scree_core::{Real, SimClock, StepSystems, Vec4};
+use scree_core::{Real, SimClock, StepSystems};
 use scree_engine::{RunError, Simulation, time_step};
 use serde::Serialize;
 
@@ -175,9 +175,10 @@ pub fn run(
             .world
             .get_resource::<NeighborList>()
             .map_or(0, |l| l.len()),
-        touching_pairs: sim.world.get_resource::<PairLoads>().map_or(0, |p| {
-            p.load.iter().filter(|l| l.force != Vec4::ZERO).count()
-        }),
+        touching_pairs: sim
+            .world
+            .get_resource::<PairLoads>()
+            .map_or(0, PairLoads::touching_count),
         wall_couples: sim
             .world
             .get_resource::<WallNeighbors>()

@@ -111,6 +111,14 @@ struct PairLoadArrays {
     rolling: Vec<Vec4>,
 }
 
+impl PairLoads {
+    /// How many pairs touched at the last evaluation (those with a force; a pair apart has a
+    /// zero record).
+    pub fn touching_count(&self) -> usize {
+        self.load.iter().filter(|l| l.force != Vec4::ZERO).count()
+    }
+}
+
 impl From<PairLoadArrays> for PairLoads {
     fn from(a: PairLoadArrays) -> Self {
         let arm = |k: usize| a.torque_arm.get(k).copied().unwrap_or(Vec4::ZERO);
