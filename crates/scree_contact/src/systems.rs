@@ -25,6 +25,9 @@ use wide::CmpLt;
 const PARALLEL_PAIRS: usize = 4096;
 /// The most pairs per rayon task of a parallel pair loop.
 const PAIRS_PER_TASK: usize = 2048;
+/// The pair loop sorts this many candidates at a time into touching and apart (a block's
+/// indices fit in `u16`, and its pairs' particles are still in the L1 cache when evaluated).
+const PAIR_BLOCK: usize = 256;
 /// The gather runs as one task below this many particles.
 const PARALLEL_PARTICLES: usize = 4096;
 /// The wall loop runs as one task below this many particles near a wall (about 0.1 ms of work
@@ -212,25 +215,33 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
                 history,
                 rolling,
             };
-            // Touching pairs are gathered into groups of LANES, so that no lane is wasted on
-            // the candidates that do not touch (more than half of them in a dense bed).
+            // Each block of candidates is sorted first, without a branch, into those that touch
+            // and those apart: a branch on touching is mispredicted for a good part of the
+            // candidates (about half of them are apart in a dense bed at dt = 1e-5 s), and each
+            // misprediction discards the work the processor had started past it. The touching
+            // pairs are then evaluated in groups of LANES, so that no lane is wasted.
             let first = t * task;
-            let mut group = [0usize; LANES];
-            let mut filled = 0;
-            for local in 0..out.load.len() {
-                if !touches(p, l, first + local) {
-                    out.clear(local);
-                    continue;
+            let mut touching = [0u16; PAIR_BLOCK];
+            let mut apart = [0u16; PAIR_BLOCK];
+            for start in (0..out.load.len()).step_by(PAIR_BLOCK) {
+                let block = start..(start + PAIR_BLOCK).min(out.load.len());
+                let (mut nt, mut na) = (0, 0);
+                for (b, local) in block.enumerate() {
+                    let touches = touches(p, l, first + local);
+                    touching[nt] = b as u16;
+                    apart[na] = b as u16;
+                    nt += usize::from(touches);
+                    na += usize::from(!touches);
                 }
-                group[filled] = local;
-                filled += 1;
-                if filled == LANES {
-                    out.evaluate(&kernels, p, l, first, &group, dt);
-                    filled = 0;
+                for &b in &apart[..na] {
+                    out.clear(start + usize::from(b));
                 }
-            }
-            if filled > 0 {
-                out.evaluate(&kernels, p, l, first, &group[..filled], dt);
+                for group in touching[..nt].chunks(LANES) {
+                    let locals: [usize; LANES] = std::array::from_fn(|lane| {
+                        start + usize::from(group[lane.min(group.len() - 1)])
+                    });
+                    out.evaluate(&kernels, p, l, first, &locals[..group.len()], dt);
+                }
             }
         });
 }
