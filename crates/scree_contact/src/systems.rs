@@ -222,19 +222,14 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
             // pairs are then evaluated in groups of LANES, so that no lane is wasted.
             let first = t * task;
             let mut touching = [0u16; PAIR_BLOCK];
-            let mut apart = [0u16; PAIR_BLOCK];
             for start in (0..out.load.len()).step_by(PAIR_BLOCK) {
                 let block = start..(start + PAIR_BLOCK).min(out.load.len());
-                let (mut nt, mut na) = (0, 0);
+                let mut nt = 0;
                 for (b, local) in block.enumerate() {
                     let touches = touches(p, l, first + local);
+                    out.clear_unless(local, touches);
                     touching[nt] = b as u16;
-                    apart[na] = b as u16;
                     nt += usize::from(touches);
-                    na += usize::from(!touches);
-                }
-                for &b in &apart[..na] {
-                    out.clear(start + usize::from(b));
                 }
                 for group in touching[..nt].chunks(LANES) {
                     let locals: [usize; LANES] = std::array::from_fn(|lane| {
@@ -254,11 +249,14 @@ struct TaskLoads<'a, K: PairKernel> {
 }
 
 impl<K: PairKernel> TaskLoads<'_, K> {
-    /// A pair that does not touch: no load, and its history forgotten.
+    /// Zeroes the load of pair `local`, and forgets its history unless it `touches`, without a
+    /// branch: a touching pair's load is written again when it is evaluated. The records are
+    /// written in order, as the memory system streams them best.
     #[inline(always)]
-    fn clear(&mut self, local: usize) {
+    fn clear_unless(&mut self, local: usize, touches: bool) {
         self.load[local] = PairLoad::default();
-        self.history[local] = K::History::default();
+        let kept = [K::History::default(), self.history[local]];
+        self.history[local] = kept[usize::from(touches)];
         if let Some(q) = self.rolling.as_deref_mut() {
             q[local] = Vec4::ZERO;
         }
