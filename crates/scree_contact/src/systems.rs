@@ -25,8 +25,8 @@ use wide::CmpLt;
 const PARALLEL_PAIRS: usize = 4096;
 /// The most pairs per rayon task of a parallel pair loop.
 const PAIRS_PER_TASK: usize = 2048;
-/// The pair loop sorts this many candidates at a time into touching and apart (a block's
-/// indices fit in `u16`, and its pairs' particles are still in the L1 cache when evaluated).
+/// The pair loop tests this many candidates at a time before it evaluates the touching ones (a
+/// block's indices fit in `u16`, and its pairs' particles are still in the L1 cache then).
 const PAIR_BLOCK: usize = 256;
 /// The gather runs as one task below this many particles.
 const PARALLEL_PARTICLES: usize = 4096;
@@ -215,11 +215,12 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
                 history,
                 rolling,
             };
-            // Each block of candidates is sorted first, without a branch, into those that touch
-            // and those apart: a branch on touching is mispredicted for a good part of the
-            // candidates (about half of them are apart in a dense bed at dt = 1e-5 s), and each
-            // misprediction discards the work the processor had started past it. The touching
-            // pairs are then evaluated in groups of LANES, so that no lane is wasted.
+            // Each block of candidates is first tested without a branch: every record zeroed in
+            // order, the touching pairs listed. A branch on touching is mispredicted for a good
+            // part of the candidates (about half of them are apart in a dense bed at
+            // dt = 1e-5 s), and each misprediction discards the work the processor had started
+            // past it. The listed pairs are then evaluated in groups of LANES, so that no lane
+            // is wasted.
             let first = t * task;
             let mut touching = [0u16; PAIR_BLOCK];
             for start in (0..out.load.len()).step_by(PAIR_BLOCK) {
@@ -232,9 +233,10 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
                     nt += usize::from(touches);
                 }
                 for group in touching[..nt].chunks(LANES) {
-                    let locals: [usize; LANES] = std::array::from_fn(|lane| {
-                        start + usize::from(group[lane.min(group.len() - 1)])
-                    });
+                    let mut locals = [0; LANES];
+                    for (local, &b) in locals.iter_mut().zip(group) {
+                        *local = start + usize::from(b);
+                    }
                     out.evaluate(&kernels, p, l, first, &locals[..group.len()], dt);
                 }
             }
