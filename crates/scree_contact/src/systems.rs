@@ -228,7 +228,7 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
                 let mut nt = 0;
                 for (b, local) in block.enumerate() {
                     let touches = touches(p, l, first + local);
-                    out.clear_unless(local, touches);
+                    out.zero_load_keep_history_if(local, touches);
                     touching[nt] = b as u16;
                     nt += usize::from(touches);
                 }
@@ -251,11 +251,12 @@ struct TaskLoads<'a, K: PairKernel> {
 }
 
 impl<K: PairKernel> TaskLoads<'_, K> {
-    /// Zeroes the load of pair `local`, and forgets its history unless it `touches`, without a
-    /// branch: a touching pair's load is written again when it is evaluated. The records are
+    /// Zeroes the load of pair `local` and keeps its history if it `touches` (forgets it
+    /// otherwise), without a branch: a touching pair's load is written again when it is
+    /// evaluated. The records are
     /// written in order, as the memory system streams them best.
     #[inline(always)]
-    fn clear_unless(&mut self, local: usize, touches: bool) {
+    fn zero_load_keep_history_if(&mut self, local: usize, touches: bool) {
         self.load[local] = PairLoad::default();
         let kept = [K::History::default(), self.history[local]];
         self.history[local] = kept[usize::from(touches)];
