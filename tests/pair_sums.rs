@@ -9,7 +9,8 @@
 //! set is then run again on that state in pools of 1 to 8 threads, from the same history, and
 //! each particle's loads must be (a) bitwise the same on every thread count and (b) the sums of
 //! the records, added here pair by pair (the gather adds them particle by particle), to
-//! round-off (1e-12 of the sum of the magnitudes). Both rolling models are covered: Zhou's
+//! round-off (1e-12 of the sum of the magnitudes); (c) each touching pair, by its geometry
+//! computed here, has a record of its own, and each pair apart reads a zero record. Both rolling models are covered: Zhou's
 //! own-spin torque (sums of normal forces) and the Hertz–Mindlin law's relative-spin torque (a
 //! rolling record per pair).
 
@@ -94,7 +95,7 @@ fn worst_sum_error<K: PairKernel, R: RollingResistance>(
     // Pair by pair (not particle by particle, as the loop does).
     for k in 0..l.len() {
         let (i, j) = (l.i[k] as usize, l.j[k] as usize);
-        let load = pairs.load[k];
+        let load = pairs.of(k);
         let force = load.force.truncate();
         f[i] += force;
         f[j] -= force;
@@ -111,7 +112,7 @@ fn worst_sum_error<K: PairKernel, R: RollingResistance>(
             }
         }
         if R::PAIR_TORQUE {
-            let rolling = pairs.rolling[k].truncate();
+            let rolling = pairs.rolling_of(k).truncate();
             t[i] += rolling;
             t[j] -= rolling;
             t_scale[i] += rolling.abs();
@@ -133,6 +134,51 @@ fn worst_sum_error<K: PairKernel, R: RollingResistance>(
     worst
 }
 
+/// Checks that each touching pair (by its centres and radii, computed here) has a record of its
+/// own, and that each pair apart reads a zero record.
+fn check_records<R: RollingResistance>(sim: &Simulation, threads: usize) {
+    let world = &sim.world;
+    let (p, l, pairs) = (
+        world.resource::<Particles>(),
+        world.resource::<NeighborList>(),
+        world.resource::<PairLoads>(),
+    );
+    let mut owner = vec![usize::MAX; pairs.load.len()];
+    for k in 0..l.len() {
+        let (a, b) = (p.position[l.i[k] as usize], p.position[l.j[k] as usize]);
+        let shift = l.shift.get(k).copied().unwrap_or(Vec3::ZERO);
+        let d = a.truncate() - (b.truncate() + shift);
+        let touches = d.length_squared() < (a.w + b.w) * (a.w + b.w);
+        let record = pairs.record[k] as usize;
+        let rolling = if R::PAIR_TORQUE {
+            pairs.rolling_of(k)
+        } else {
+            Vec4::ZERO
+        };
+        if touches {
+            // Not the zero record (the last): a touching pair's force may be zero (a normal
+            // force clamped at zero with it the friction cap).
+            assert!(
+                record + 1 < pairs.load.len(),
+                "{threads} threads: touching pair {k} reads the zero record"
+            );
+            assert_eq!(
+                owner[record],
+                usize::MAX,
+                "{threads} threads: pairs {} and {k} share record {record}",
+                owner[record]
+            );
+            owner[record] = k;
+        } else {
+            assert!(
+                pairs.of(k) == PairLoad::default() && rolling == Vec4::ZERO,
+                "{threads} threads: pair {k} is apart but its record is {:?}, {rolling:?}",
+                pairs.of(k)
+            );
+        }
+    }
+}
+
 /// Runs the contact set on 1, 2, 3 and 8 threads on the fallen bed and checks its sums.
 fn check_sums<K: PairKernel, R: RollingResistance>(contact: Option<&str>) {
     let mut sim = fallen_bed(contact);
@@ -144,6 +190,7 @@ fn check_sums<K: PairKernel, R: RollingResistance>(contact: Option<&str>) {
         pairs > 20_000 && touching > 5_000,
         "a bed with contacts: {pairs} pairs, {touching} touching"
     );
+    check_records::<R>(&sim, 1);
     let error = worst_sum_error::<K, R>(&sim, &one_force, &one_torque);
     println!("{pairs} pairs, {touching} touching; 1 thread: worst sum error {error:.2e}");
     assert!(
@@ -152,6 +199,7 @@ fn check_sums<K: PairKernel, R: RollingResistance>(contact: Option<&str>) {
     );
     for threads in [2, 3, 8] {
         let (force, torque) = pair_loop::<K, R>(&mut sim, &history, threads);
+        check_records::<R>(&sim, threads);
         let error = worst_sum_error::<K, R>(&sim, &force, &torque);
         assert!(
             error < 1e-12,

@@ -94,15 +94,24 @@ pub struct PairLoad {
     pub torque_arm: Vec4,
 }
 
-/// Per-pair results of the contact loop, parallel to the [`NeighborList`]'s pairs.
+/// Per-pair results of the contact loop: the records of the touching pairs, and for every pair
+/// of the [`NeighborList`] where its record is ([`PairLoads::of`]).
+///
+/// Only touching pairs get a record: each task of the pair loop packs those of its pairs, in
+/// pair order, from the task's first pair index on, and the pairs apart point at one zero record
+/// after all the others. In a dense bed about half the candidates are apart; a four-byte index
+/// each is what the loop then writes for them, instead of a 64-byte record of zeros.
 #[derive(Resource, Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 #[serde(from = "PairLoadArrays", into = "PairLoadArrays")]
 pub struct PairLoads {
-    /// Force and torque arm of each pair.
+    /// Records: force and torque arm of the touching pairs, then one zero record (the last).
     pub load: Vec<PairLoad>,
-    /// Rolling-resistance torque on i, N·m (xyz; j receives the opposite); w unused. Empty
-    /// unless the rolling model gives pair torques.
+    /// Rolling-resistance torque on i, N·m (xyz; j receives the opposite), w unused, at the same
+    /// index as the pair's record in [`PairLoads::load`]. Empty unless the rolling model gives
+    /// pair torques.
     pub rolling: Vec<Vec4>,
+    /// Index of each pair's record in [`PairLoads::load`] (of the zero record while apart).
+    pub record: Vec<u32>,
 }
 
 /// How checkpoints store [`PairLoads`]: one array per quantity (an empty torque-arm array
@@ -115,34 +124,58 @@ struct PairLoadArrays {
 }
 
 impl PairLoads {
-    /// How many pairs touched at the last evaluation (those with a force; a pair apart has a
+    /// How many pairs touched at the last evaluation (those with a force; a pair apart has the
     /// zero record).
     pub fn touching_count(&self) -> usize {
-        self.load.iter().filter(|l| l.force != Vec4::ZERO).count()
+        (0..self.record.len())
+            .filter(|&k| self.of(k).force != Vec4::ZERO)
+            .count()
+    }
+
+    /// The record of pair `k`.
+    pub fn of(&self, k: usize) -> PairLoad {
+        self.load[self.record[k] as usize]
+    }
+
+    /// The rolling-resistance torque on i of pair `k`, N·m (pair-torque models only).
+    pub fn rolling_of(&self, k: usize) -> Vec4 {
+        self.rolling[self.record[k] as usize]
     }
 }
 
 impl From<PairLoadArrays> for PairLoads {
     fn from(a: PairLoadArrays) -> Self {
         let arm = |k: usize| a.torque_arm.get(k).copied().unwrap_or(Vec4::ZERO);
+        let n = a.force.len();
+        let mut rolling = a.rolling;
+        if !rolling.is_empty() {
+            rolling.push(Vec4::ZERO);
+        }
         Self {
             load: (a.force.iter().enumerate())
                 .map(|(k, &force)| PairLoad {
                     force,
                     torque_arm: arm(k),
                 })
+                .chain([PairLoad::default()])
                 .collect(),
-            rolling: a.rolling,
+            rolling,
+            record: (0..n as u32).collect(),
         }
     }
 }
 
 impl From<PairLoads> for PairLoadArrays {
     fn from(p: PairLoads) -> Self {
+        let pairs = 0..p.record.len();
         Self {
-            force: p.load.iter().map(|l| l.force).collect(),
-            torque_arm: p.load.iter().map(|l| l.torque_arm).collect(),
-            rolling: p.rolling,
+            force: pairs.clone().map(|k| p.of(k).force).collect(),
+            torque_arm: pairs.clone().map(|k| p.of(k).torque_arm).collect(),
+            rolling: if p.rolling.is_empty() {
+                Vec::new()
+            } else {
+                pairs.map(|k| p.rolling_of(k)).collect()
+            },
         }
     }
 }
@@ -197,47 +230,67 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
 ) {
     let n = list.i.len();
     history.history.resize(n, K::History::default());
-    let PairLoads { load, rolling } = &mut *out;
-    load.resize(n, PairLoad::default());
-    rolling.resize(if R::PAIR_TORQUE { n } else { 0 }, Vec4::ZERO);
+    let PairLoads {
+        load,
+        rolling,
+        record,
+    } = &mut *out;
+    load.resize(n + 1, PairLoad::default());
+    rolling.resize(if R::PAIR_TORQUE { n + 1 } else { 0 }, Vec4::ZERO);
+    record.resize(n, 0);
+    let (load, zero) = load.split_at_mut(n);
+    zero[0] = PairLoad::default();
+    let rolling = match rolling.split_last_mut() {
+        Some((zero, rolling)) => {
+            *zero = Vec4::ZERO;
+            rolling
+        }
+        None => rolling,
+    };
     let (kernels, dt) = (*kernels, clock.dt);
     let (p, l) = (&*particles, &*list);
     let task = items_per_task(n, PARALLEL_PAIRS, PAIRS_PER_TASK);
     // Optional outputs split into the same tasks as the forces (absent ones as `None`).
     let tasks = n.div_ceil(task);
     load.par_chunks_mut(task)
+        .zip(record.par_chunks_mut(task))
         .zip(history.history.par_chunks_mut(task))
         .zip(optional_chunks(rolling, task, tasks))
         .enumerate()
-        .for_each(|(t, ((load, history), rolling))| {
+        .for_each(|(t, (((load, record), history), rolling))| {
             let mut out = TaskLoads::<K> {
                 load,
                 history,
                 rolling,
             };
-            // Each block of candidates is first tested without a branch: every record zeroed in
-            // order, the touching pairs listed. A branch on touching is mispredicted for a good
-            // part of the candidates (about half of them are apart in a dense bed at
-            // dt = 1e-5 s), and each misprediction discards the work the processor had started
-            // past it. The listed pairs are then evaluated in groups of LANES, so that no lane
-            // is wasted.
+            // Each block of candidates is first tested without a branch: each pair's record
+            // index written in order (the next packed record, or the zero record), the touching
+            // pairs listed. A branch on touching is mispredicted for a good part of the
+            // candidates (about half of them are apart in a dense bed at dt = 1e-5 s), and each
+            // misprediction discards the work the processor had started past it. The listed
+            // pairs are then evaluated in groups of LANES, so that no lane is wasted.
             let first = t * task;
+            let apart = n as u32;
+            let mut packed = 0;
             let mut touching = [0u16; PAIR_BLOCK];
-            for start in (0..out.load.len()).step_by(PAIR_BLOCK) {
-                let block = start..(start + PAIR_BLOCK).min(out.load.len());
-                let mut nt = 0;
+            for start in (0..record.len()).step_by(PAIR_BLOCK) {
+                let block = start..(start + PAIR_BLOCK).min(record.len());
+                let (mut nt, block_packed) = (0, packed);
                 for (b, local) in block.enumerate() {
                     let touches = touches(p, l, first + local);
-                    out.zero_load_keep_history_if(local, touches);
+                    out.keep_history_if(local, touches);
+                    record[local] = [apart, (first + packed) as u32][usize::from(touches)];
                     touching[nt] = b as u16;
                     nt += usize::from(touches);
+                    packed += usize::from(touches);
                 }
-                for group in touching[..nt].chunks(LANES) {
+                for (g, group) in touching[..nt].chunks(LANES).enumerate() {
                     let mut locals = [0; LANES];
                     for (local, &b) in locals.iter_mut().zip(group) {
                         *local = start + usize::from(b);
                     }
-                    out.evaluate(&kernels, p, l, first, &locals[..group.len()], dt);
+                    let to = block_packed + g * LANES;
+                    out.evaluate(&kernels, p, l, first, &locals[..group.len()], to, dt);
                 }
             }
         });
@@ -251,23 +304,19 @@ struct TaskLoads<'a, K: PairKernel> {
 }
 
 impl<K: PairKernel> TaskLoads<'_, K> {
-    /// Zeroes the load of pair `local` and keeps its history if it `touches` (forgets it
-    /// otherwise), without a branch: a touching pair's load is written again when it is
-    /// evaluated. The records are
-    /// written in order, as the memory system streams them best.
+    /// Keeps the history of pair `local` if it `touches`, forgets it otherwise, without a
+    /// branch.
     #[inline(always)]
-    fn zero_load_keep_history_if(&mut self, local: usize, touches: bool) {
-        self.load[local] = PairLoad::default();
+    fn keep_history_if(&mut self, local: usize, touches: bool) {
         let kept = [K::History::default(), self.history[local]];
         self.history[local] = kept[usize::from(touches)];
-        if let Some(q) = self.rolling.as_deref_mut() {
-            q[local] = Vec4::ZERO;
-        }
     }
 
     /// Evaluates the touching pairs `locals` (1 to [`LANES`] of them, indices from the task's
-    /// first pair `first`) together and writes their loads and histories.
+    /// first pair `first`) together and writes their histories, and their records from the
+    /// task's packed record `to` on.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn evaluate<R: RollingResistance>(
         &mut self,
         kernels: &Kernels<K, R>,
@@ -275,6 +324,7 @@ impl<K: PairKernel> TaskLoads<'_, K> {
         list: &NeighborList,
         first: usize,
         locals: &[usize],
+        to: usize,
         dt: Real,
     ) {
         let pairs: [usize; LANES] =
@@ -283,13 +333,13 @@ impl<K: PairKernel> TaskLoads<'_, K> {
         let mut history: [K::History; LANES] = pairs.map(|k| self.history[k - first]);
         let loads = r.forces(&kernels.pair, &mut history, dt);
         for (lane, &local) in locals.iter().enumerate() {
-            self.load[local] = PairLoad {
+            self.load[to + lane] = PairLoad {
                 force: loads.force[lane],
                 torque_arm: loads.torque_arm[lane],
             };
             self.history[local] = history[lane];
             if let Some(q) = self.rolling.as_deref_mut() {
-                q[local] = r
+                q[to + lane] = r
                     .rolling(&kernels.pair_rolling, &loads, lane, dt)
                     .extend(0.0);
             }
@@ -483,6 +533,7 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
     let l = &*list;
     let pl = &pairs.load;
     let pr = &pairs.rolling;
+    let record = &pairs.record;
     let pos = &particles.position;
     let far = std::mem::size_of_val(&pl[..]) > PREFETCH_ABOVE_BYTES;
     let task = items_per_task(n, PARALLEL_PARTICLES, PARTICLES_PER_TASK);
@@ -502,9 +553,10 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
                         .as_j_pairs
                         .get(as_j.start + GATHER_PREFETCH..as_j.end + GATHER_PREFETCH);
                     for &k in ahead.unwrap_or(&[]) {
-                        prefetch(&pl[k as usize]);
+                        let r = record[k as usize] as usize;
+                        prefetch(&pl[r]);
                         if R::PAIR_TORQUE {
-                            prefetch(&pr[k as usize]);
+                            prefetch(&pr[r]);
                         }
                     }
                 }
@@ -513,7 +565,8 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
                 let radius = pos[s].w;
                 let lever = |q: Vec4| (radius - q.w) * q.truncate();
                 let (mut sum, mut tsum) = (Vec4::ZERO, Vec3::ZERO);
-                for load in &pl[own.clone()] {
+                for &r in &record[own.clone()] {
+                    let load = &pl[r as usize];
                     sum += load.force;
                     if K::HAS_TANGENTIAL {
                         tsum += lever(load.torque_arm);
@@ -522,7 +575,7 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
                 let mut normal_sum = sum.w;
                 let mut fsum = sum.truncate();
                 for &k in other {
-                    let load = &pl[k as usize];
+                    let load = &pl[record[k as usize] as usize];
                     fsum -= load.force.truncate();
                     normal_sum += load.force.w;
                     if K::HAS_TANGENTIAL {
@@ -531,11 +584,11 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
                 }
                 *f = fsum.extend(0.0);
                 if R::PAIR_TORQUE {
-                    for k in own.clone() {
-                        tsum += pr[k].truncate();
+                    for &r in &record[own.clone()] {
+                        tsum += pr[r as usize].truncate();
                     }
                     for &k in other {
-                        tsum -= pr[k as usize].truncate();
+                        tsum -= pr[record[k as usize] as usize].truncate();
                     }
                 }
                 // Own-spin models scale with the sum of the normal forces: one evaluation per
