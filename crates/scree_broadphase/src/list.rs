@@ -204,6 +204,7 @@ impl NeighborList {
                     .par_chunks(task)
                     .zip(self.ids_at_build.par_chunks(task)),
             )
+            .with_max_len(1)
             .any(|((p, id), (r, rid))| {
                 // |Δx| + max(ΔR, 0) > skin/2, without the square root; every particle of the
                 // task is tested (no early exit), which keeps the loop free of branches.

@@ -257,6 +257,7 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
         .zip(history.history.par_chunks_mut(task))
         .zip(optional_chunks(rolling, task, tasks))
         .enumerate()
+        .with_max_len(1)
         .for_each(|(t, (((load, record), history), rolling))| {
             let mut out = TaskLoads::<K> {
                 load,
@@ -541,6 +542,7 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
         .par_chunks_mut(task)
         .zip(torque.par_chunks_mut(task))
         .enumerate()
+        .with_max_len(1)
         .for_each(|(c, (force, torque))| {
             for (s, (f, t)) in (c * task..).zip(force.iter_mut().zip(torque.iter_mut())) {
                 let own = l.row_start[s] as usize..l.row_start[s + 1] as usize;
@@ -667,6 +669,7 @@ pub fn compute_wall_forces<K: PairKernel, R: RollingResistance>(
         .zip(torque.par_chunks_mut(task))
         .zip(history.history.par_chunks_mut(task * nw))
         .enumerate()
+        .with_max_len(1)
         .for_each(|(c, ((f, t), hist))| {
             let first = c * task;
             for (s, near) in neighbors.in_slots(first..first + f.len()) {

@@ -46,6 +46,11 @@ pub type Vec4 = glam::DVec4;
 /// the pool's thread count and of equal size (within one item), so that no thread is left with a
 /// short last task's worth of idle time. Only for loops whose items do not depend on where the
 /// tasks start: the result must not change with the split.
+///
+/// The loops then hand each task to rayon as an item of its own (`with_max_len(1)` on the
+/// chunks, `with_max_len(task)` on single items): left to itself, rayon splits a loop into as
+/// many pieces as there are threads and splits a piece again only when it is stolen, so that on
+/// two threads a busy thread keeps a quarter of the loop in one piece no idle thread can take.
 pub fn items_per_task(len: usize, serial_below: usize, chunk: usize) -> usize {
     if len < serial_below {
         return len.max(1);

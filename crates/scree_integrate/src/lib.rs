@@ -88,12 +88,13 @@ pub fn integrate_translation(
     let Particles {
         position, velocity, ..
     } = &mut *particles;
-    let n = position.len();
+    let task = items_per_task(position.len(), PARALLEL_PARTICLES, PARTICLES_PER_TASK);
     position
         .par_iter_mut()
         .zip(velocity.par_iter_mut())
         .zip(loads.force.par_iter())
-        .with_min_len(items_per_task(n, PARALLEL_PARTICLES, PARTICLES_PER_TASK))
+        .with_min_len(task)
+        .with_max_len(task)
         .for_each(|((x, v), f)| translate(x, v, *f, g, dt));
 }
 
@@ -123,6 +124,7 @@ pub fn integrate_motion<const ROLLING: bool>(
                 .par_chunks(task)
                 .zip(loads.torque.par_chunks(task)),
         )
+        .with_max_len(1)
         .for_each(|(((x, v), w), (f, t))| {
             for ((x, v), f) in x.iter_mut().zip(v.iter_mut()).zip(f) {
                 translate(x, v, *f, g, dt);
