@@ -416,6 +416,7 @@ fn build_rows(
     let periodic = grid.period.iter().any(Option::is_some);
     (0..n.div_ceil(ROW_CHUNK))
         .into_par_iter()
+        .with_max_len(1)
         .map(|k| {
             let slots = k * ROW_CHUNK..n.min((k + 1) * ROW_CHUNK);
             let mut out = RowChunk {
