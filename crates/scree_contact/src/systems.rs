@@ -23,8 +23,9 @@ use wide::CmpLt;
 /// Pair loops run as one task below this many pairs (about 0.1 ms of work on one core), else in
 /// tasks of at most [`PAIRS_PER_TASK`] (see [`items_per_task`]).
 const PARALLEL_PAIRS: usize = 4096;
-/// The most pairs per rayon task of a parallel pair loop.
-const PAIRS_PER_TASK: usize = 2048;
+/// The most pairs per rayon task of a parallel pair loop: the base drum's 21,627 candidates make
+/// 22 tasks, which two threads share to within a few percent of a loop (`docs/performance.md`).
+const PAIRS_PER_TASK: usize = 1024;
 /// The pair loop tests this many candidates at a time before it evaluates the touching ones (a
 /// block's indices fit in `u16`, and its pairs' particles are still in the L1 cache then).
 const PAIR_BLOCK: usize = 256;
@@ -34,7 +35,7 @@ const PARALLEL_PARTICLES: usize = 4096;
 /// on one core, a contact or two each).
 const PARALLEL_WALL_PARTICLES: usize = 1024;
 /// The most particles per rayon task of a parallel gather or wall loop.
-const PARTICLES_PER_TASK: usize = 1024;
+const PARTICLES_PER_TASK: usize = 512;
 
 /// The particle–particle kernel of the installed law and its rolling resistance.
 #[derive(Resource, Debug, Clone, Copy)]

@@ -42,7 +42,8 @@ pub type Vec4 = glam::DVec4;
 
 /// Items per rayon task of a parallel loop over `len` items (for `par_chunks` or
 /// `with_min_len`): the whole loop as one task below `serial_below` items, where waking a second
-/// thread costs more than it saves, else tasks of at most `chunk` items, as many as a multiple of
+/// thread costs more than it saves, or on a pool of one thread, where a split only costs; else
+/// tasks of at most `chunk` items, as many as a multiple of
 /// the pool's thread count and of equal size (within one item), so that no thread is left with a
 /// short last task's worth of idle time. Only for loops whose items do not depend on where the
 /// tasks start: the result must not change with the split.
@@ -52,10 +53,10 @@ pub type Vec4 = glam::DVec4;
 /// many pieces as there are threads and splits a piece again only when it is stolen, so that on
 /// two threads a busy thread keeps a quarter of the loop in one piece no idle thread can take.
 pub fn items_per_task(len: usize, serial_below: usize, chunk: usize) -> usize {
-    if len < serial_below {
+    let threads = rayon::current_num_threads().max(1);
+    if len < serial_below || threads == 1 {
         return len.max(1);
     }
-    let threads = rayon::current_num_threads().max(1);
     let tasks = len.div_ceil(chunk.max(1)).next_multiple_of(threads);
     len.div_ceil(tasks)
 }
@@ -87,9 +88,9 @@ mod tests {
         // The base drum's 6832 particles: seven tasks of 1024 would leave one thread 688 items
         // short; eight of 854 give each of two threads the same.
         assert_eq!(split(2, 6832), (854, 8));
-        assert_eq!(split(1, 6832), (976, 7));
+        assert_eq!(split(1, 6832), (6832, 1), "one task on one thread");
         assert_eq!(split(3, 6832), (760, 9));
-        for threads in 1..=4 {
+        for threads in 2..=4 {
             for len in [4096, 5000, 8192, 22_061, 184_608] {
                 let (size, tasks) = split(threads, len);
                 assert!(size <= 1024, "{len} items: tasks of {size}");
