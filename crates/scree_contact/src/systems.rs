@@ -260,7 +260,9 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
         .enumerate()
         .with_max_len(1)
         .for_each(|(t, (((load, record), history), rolling))| {
+            let first = t * task;
             let mut out = TaskLoads::<K> {
+                first,
                 load,
                 history,
                 rolling,
@@ -271,8 +273,7 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
             // candidates (about half of them are apart in a dense bed at dt = 1e-5 s), and each
             // misprediction discards the work the processor had started past it. The listed
             // pairs are then evaluated in groups of LANES, so that no lane is wasted.
-            let first = t * task;
-            let apart = n as u32;
+            let zero_record = n as u32;
             let mut packed = 0;
             let mut touching = [0u16; PAIR_BLOCK];
             for start in (0..record.len()).step_by(PAIR_BLOCK) {
@@ -281,7 +282,7 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
                 for (b, local) in block.enumerate() {
                     let touches = touches(p, l, first + local);
                     out.keep_history_if(local, touches);
-                    record[local] = [apart, (first + packed) as u32][usize::from(touches)];
+                    record[local] = [zero_record, (first + packed) as u32][usize::from(touches)];
                     touching[nt] = b as u16;
                     nt += usize::from(touches);
                     packed += usize::from(touches);
@@ -292,14 +293,16 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
                         *local = start + usize::from(b);
                     }
                     let to = block_packed + g * LANES;
-                    out.evaluate(&kernels, p, l, first, &locals[..group.len()], to, dt);
+                    out.evaluate(&kernels, p, l, &locals[..group.len()], to, dt);
                 }
             }
         });
 }
 
-/// One task's share of the pair loop's outputs and histories (its pairs from `first` on).
+/// One task's share of the pair loop's outputs and histories.
 struct TaskLoads<'a, K: PairKernel> {
+    /// Index of the task's first pair in the list.
+    first: usize,
     load: &'a mut [PairLoad],
     history: &'a mut [K::History],
     rolling: Option<&'a mut [Vec4]>,
@@ -314,21 +317,20 @@ impl<K: PairKernel> TaskLoads<'_, K> {
         self.history[local] = kept[usize::from(touches)];
     }
 
-    /// Evaluates the touching pairs `locals` (1 to [`LANES`] of them, indices from the task's
-    /// first pair `first`) together and writes their histories, and their records from the
-    /// task's packed record `to` on.
+    /// Evaluates the touching pairs `locals` (1 to [`LANES`] of them, indices within the task)
+    /// together and writes their histories, and their records from the task's packed record
+    /// `to` on.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
     fn evaluate<R: RollingResistance>(
         &mut self,
         kernels: &Kernels<K, R>,
         p: &Particles,
         list: &NeighborList,
-        first: usize,
         locals: &[usize],
         to: usize,
         dt: Real,
     ) {
+        let first = self.first;
         let pairs: [usize; LANES] =
             std::array::from_fn(|lane| first + locals[lane.min(locals.len() - 1)]);
         let r = pair_lanes::<K, R>(p, list, pairs, locals.len());
