@@ -43,10 +43,10 @@ pub type Vec4 = glam::DVec4;
 /// Items per rayon task of a parallel loop over `len` items (for `par_chunks` or
 /// `with_min_len`): the whole loop as one task below `serial_below` items, where waking a second
 /// thread costs more than it saves, or on a pool of one thread, where a split only costs; else
-/// tasks of at most `chunk` items, as many as a multiple of
-/// the pool's thread count and of equal size (within one item), so that no thread is left with a
-/// short last task's worth of idle time. Only for loops whose items do not depend on where the
-/// tasks start: the result must not change with the split.
+/// tasks of at most `chunk` items, as many as a multiple of the pool's thread count and of equal
+/// size (within one item), so that no thread is left with a short last task's worth of idle
+/// time. Only for loops whose items do not depend on where the tasks start: the result must not
+/// change with the split.
 ///
 /// The loops then hand each task to rayon as an item of its own (`with_max_len(1)` on the
 /// chunks, `with_max_len(task)` on single items): left to itself, rayon splits a loop into as
