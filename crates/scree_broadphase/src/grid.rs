@@ -130,6 +130,11 @@ impl Grid {
         c[0] * self.stride[0] + c[1] * self.stride[1] + c[2] * self.stride[2]
     }
 
+    /// The axis whose neighbouring cells have consecutive indices (the one of fewest cells).
+    pub(crate) fn fastest_axis(&self) -> usize {
+        (0..3).position(|a| self.stride[a] == 1).unwrap_or(0)
+    }
+
     /// Cell coordinates of linear index `cell`.
     pub(crate) fn coords(&self, cell: usize) -> [usize; 3] {
         std::array::from_fn(|a| (cell / self.stride[a]) % self.n[a])

@@ -97,13 +97,17 @@ pub const MIN_ADAPTIVE_SKIN_FRACTION: Real = 1.0 / 40.0;
 /// The most an adaptive skin changes at one rebuild (factor, dimensionless).
 const MAX_SKIN_CHANGE: Real = 4.0;
 
-/// The rows of `ROW_CHUNK` consecutive slots.
-struct RowChunk {
-    count: Vec<u32>,
-    /// Listed pairs of these rows that do not touch.
-    apart: u64,
-    j: Vec<u32>,
+/// The pairs found from `ROW_CHUNK` consecutive slots, each oriented by stable id (so a pair may
+/// belong to a row outside the chunk).
+struct FoundPairs {
+    /// (i, j) slots of each pair.
+    pair: Vec<[u32; 2]>,
+    /// Image shift of each pair, m (empty when no axis is periodic).
     shift: Vec<Vec3>,
+    /// Found pairs that do not touch.
+    apart: u64,
+    /// Whether some axis is periodic, so that the shifts are kept.
+    periodic: bool,
 }
 
 impl NeighborList {
@@ -331,37 +335,27 @@ impl NeighborList {
         let cells = (&grid, &cell_of[..], &cell_start[..], &cell_items[..]);
         // A short periodic axis needs the minimum image of every pair; other axes take the
         // stencil's shift as it is, with no per-pair work.
-        let chunks = if grid.has_short_axis() {
-            build_rows(particles, cells, config.skin, |d, s| grid.min_image(d, s))
+        let found = if grid.has_short_axis() {
+            find_pairs(particles, cells, config.skin, |d, s| grid.min_image(d, s))
         } else {
-            build_rows(particles, cells, config.skin, |_, s| s)
+            find_pairs(particles, cells, config.skin, |_, s| s)
         };
 
         let old_j = std::mem::take(&mut self.j);
         let old_row_start = std::mem::take(&mut self.row_start);
         let old_ids = std::mem::take(&mut self.ids_at_build);
 
-        let total: usize = chunks.iter().map(|c| c.j.len()).sum();
-        self.apart_at_build = chunks.iter().map(|c| c.apart).sum();
+        let total: usize = found.iter().map(|f| f.pair.len()).sum();
+        self.apart_at_build = found.iter().map(|f| f.apart).sum();
         assert!(
             total < u32::MAX as usize,
             "too many neighbour pairs for u32 indices"
         );
+        (self.row_start, self.j, self.shift) = into_rows(&found, n, total, periodic.is_periodic());
         self.i.clear();
         self.i.reserve(total);
-        self.j.reserve(total);
-        self.shift.clear();
-        self.row_start.reserve(n + 1);
-        self.row_start.push(0);
-        let mut s = 0u32;
-        for chunk in chunks {
-            for &count in &chunk.count {
-                self.i.extend(std::iter::repeat_n(s, count as usize));
-                self.row_start.push(self.i.len() as u32);
-                s += 1;
-            }
-            self.j.extend_from_slice(&chunk.j);
-            self.shift.extend_from_slice(&chunk.shift);
+        for (s, row) in self.row_start.windows(2).enumerate() {
+            self.i.extend(std::iter::repeat_n(s as u32, (row[1] - row[0]) as usize));
         }
 
         // Transposed index: counting sort of the pairs by j.
@@ -401,75 +395,239 @@ impl NeighborList {
     }
 }
 
-/// Collects the rows of all slots, `ROW_CHUNK` slots per rayon work item, each row sorted by `j`.
+/// Finds every pair within `r_i + r_j + skin`, `ROW_CHUNK` slots per rayon work item, each pair
+/// once: from the slot in the cell of smaller index, or within one cell from the smaller slot
+/// (a half stencil over the distinct neighbour cells, which is symmetric). Each pair is oriented
+/// by stable id and its separation computed in that orientation, as the contact loop does.
+///
+/// The grid's fastest axis has consecutive cell indices, so the stencil's cells along it are one
+/// run of `cell_items` (two where a periodic axis wraps): a slot reads some five runs of about
+/// four candidates instead of fourteen cells of one or two, and tests each candidate without a
+/// branch, since neither a cell's item count nor whether a candidate is near can be predicted.
 /// `cells` is the grid with each slot's cell, the cell offsets and the slots per cell; `image`
 /// maps a candidate's separation `x_i − x_j` (m) and its stencil shift (m) to its image shift.
-fn build_rows(
+fn find_pairs(
     particles: &Particles,
     (grid, cell_of, cell_start, cell_items): (&Grid, &[u32], &[u32], &[u32]),
     skin: Real,
     image: impl Fn(Vec3, Vec3) -> Vec3 + Sync,
-) -> Vec<RowChunk> {
+) -> Vec<FoundPairs> {
     let n = particles.len();
     let pos = &particles.position;
     let id = &particles.id;
     let periodic = grid.period.iter().any(Option::is_some);
+    let a0 = grid.fastest_axis();
+    let (a1, a2) = ((a0 + 1) % 3, (a0 + 2) % 3);
     (0..n.div_ceil(ROW_CHUNK))
         .into_par_iter()
         .with_max_len(1)
         .map(|k| {
-            let slots = k * ROW_CHUNK..n.min((k + 1) * ROW_CHUNK);
-            let mut out = RowChunk {
-                count: Vec::with_capacity(slots.len()),
-                apart: 0,
-                j: Vec::new(),
+            let mut out = FoundPairs {
+                pair: Vec::new(),
                 shift: Vec::new(),
+                apart: 0,
+                periodic,
             };
-            let mut row: Vec<(u32, Vec3)> = Vec::new();
-            for s in slots {
-                row.clear();
-                let xi = pos[s].truncate();
-                let ri = pos[s].w;
-                let idi = id[s];
-                let c = grid.coords(cell_of[s] as usize);
-                let (sx, kx) = grid.stencil(0, c[0]);
-                let (sy, ky) = grid.stencil(1, c[1]);
-                let (sz, kz) = grid.stencil(2, c[2]);
-                for &(cz, dz) in &sz[..kz] {
-                    for &(cy, dy) in &sy[..ky] {
-                        for &(cx, dx) in &sx[..kx] {
-                            let cell = grid.index([cx, cy, cz]);
-                            let offset = Vec3::new(dx, dy, dz);
-                            let items = &cell_items
-                                [cell_start[cell] as usize..cell_start[cell + 1] as usize];
-                            for &j in items {
-                                let pj = pos[j as usize];
-                                if id[j as usize] <= idi {
+            // The runs of one slot: candidate range in `cell_items` and stencil shift (m).
+            let mut runs: Vec<(Range<usize>, Vec3)> = Vec::with_capacity(18);
+            let slots = k * ROW_CHUNK..n.min((k + 1) * ROW_CHUNK);
+            for (s, &own_cell) in slots.clone().zip(&cell_of[slots]) {
+                let own_cell = own_cell as usize;
+                let c = grid.coords(own_cell);
+                let own_row = own_cell - c[a0];
+                let (s0, k0) = grid.stencil(a0, c[a0]);
+                let (s1, k1) = grid.stencil(a1, c[a1]);
+                let (s2, k2) = grid.stencil(a2, c[a2]);
+                let along = runs_of(&s0[..k0]);
+                runs.clear();
+                for &(c2, d2) in &s2[..k2] {
+                    for &(c1, d1) in &s1[..k1] {
+                        let mut at = c;
+                        (at[a0], at[a1], at[a2]) = (0, c1, c2);
+                        let row = grid.index(at);
+                        if row < own_row {
+                            continue;
+                        }
+                        for &(first, last, d0) in along.iter().flatten() {
+                            let mut from = cell_start[row + first] as usize;
+                            if row == own_row {
+                                if last < c[a0] {
                                     continue;
                                 }
-                                let xj = pj.truncate();
-                                let shift = image(xi - xj, offset);
-                                let d = xi - (xj + shift);
-                                let reach = ri + pj.w;
-                                let cut = reach + skin;
-                                let d2 = d.length_squared();
-                                if d2 < cut * cut {
-                                    row.push((j, shift));
-                                    out.apart += u64::from(d2 >= reach * reach);
+                                if first <= c[a0] {
+                                    // From the slot after s in its cell (slots increase within
+                                    // a cell): the cells before it come from the other side.
+                                    let own = &cell_items[cell_start[own_cell] as usize
+                                        ..cell_start[own_cell + 1] as usize];
+                                    from = cell_start[own_cell] as usize
+                                        + own.partition_point(|&j| j as usize <= s);
                                 }
                             }
+                            let mut offset = [0.0; 3];
+                            (offset[a0], offset[a1], offset[a2]) = (d0, d1, d2);
+                            let to = cell_start[row + last + 1] as usize;
+                            runs.push((from..to, Vec3::from_array(offset)));
                         }
                     }
                 }
-                // Each j occurs at most once per row (the stencil cells are distinct).
-                row.sort_unstable_by_key(|e| e.0);
-                out.count.push(row.len() as u32);
-                out.j.extend(row.iter().map(|e| e.0));
-                if periodic {
-                    out.shift.extend(row.iter().map(|e| e.1));
-                }
+                out.test(s, &runs, cell_items, (pos, id), skin, &image);
             }
             out
+        })
+        .collect()
+}
+
+/// The stencil entries of the fastest axis as runs of consecutive cells with the same image
+/// shift: (first cell, last cell, shift in m), at most three.
+fn runs_of(entries: &[(usize, Real)]) -> [Option<(usize, usize, Real)>; 3] {
+    let mut runs: [Option<(usize, usize, Real)>; 3] = [None; 3];
+    let mut k = 0;
+    for &(cell, shift) in entries {
+        if k > 0
+            && let Some((_, last, d)) = &mut runs[k - 1]
+            && cell == *last + 1
+            && shift == *d
+        {
+            *last = cell;
+        } else {
+            runs[k] = Some((cell, cell, shift));
+            k += 1;
+        }
+    }
+    runs
+}
+
+impl FoundPairs {
+    /// Tests slot `s` against the candidate slots of `runs` (ranges of `cell_items`, each with
+    /// its stencil shift, m), keeping those within `r_i + r_j + skin` (m): every candidate is
+    /// written, and the next one overwrites it unless it was near.
+    #[inline(always)]
+    fn test(
+        &mut self,
+        s: usize,
+        runs: &[(Range<usize>, Vec3)],
+        cell_items: &[u32],
+        (pos, id): (&[Vec4], &[u32]),
+        skin: Real,
+        image: &impl Fn(Vec3, Vec3) -> Vec3,
+    ) {
+        let periodic = self.periodic;
+        let mut len = self.pair.len();
+        let candidates: usize = runs.iter().map(|r| r.0.len()).sum();
+        self.pair.resize(len + candidates, [0, 0]);
+        if periodic {
+            self.shift.resize(len + candidates, Vec3::ZERO);
+        }
+        for (range, offset) in runs {
+            for &j in &cell_items[range.clone()] {
+                let j = j as usize;
+                // Oriented by id: from i, the smaller id, with i's stencil shift.
+                let flip = id[j] < id[s];
+                let (a, b) = if flip { (j, s) } else { (s, j) };
+                let offset = if flip { Vec3::ZERO - *offset } else { *offset };
+                let (pa, pb) = (pos[a], pos[b]);
+                let (xa, xb) = (pa.truncate(), pb.truncate());
+                let shift = image(xa - xb, offset);
+                let d2 = (xa - (xb + shift)).length_squared();
+                let reach = pa.w + pb.w;
+                let cut = reach + skin;
+                let near = d2 < cut * cut;
+                self.pair[len] = [a as u32, b as u32];
+                if periodic {
+                    self.shift[len] = shift;
+                }
+                self.apart += u64::from(near & (d2 >= reach * reach));
+                len += usize::from(near);
+            }
+        }
+        self.pair.truncate(len);
+        if periodic {
+            self.shift.truncate(len);
+        }
+    }
+}
+
+/// The found pairs in rows: the row offsets (length `n + 1`), and the `j` slots and image shifts
+/// (m; empty unless `periodic`) of the `total` pairs, sorted by `i` slot, then by `j` slot.
+fn into_rows(
+    found: &[FoundPairs],
+    n: usize,
+    total: usize,
+    periodic: bool,
+) -> (Vec<u32>, Vec<u32>, Vec<Vec3>) {
+    // Counting sort by i.
+    let mut row_start = vec![0u32; n + 1];
+    for &[a, _] in found.iter().flat_map(|f| &f.pair) {
+        row_start[a as usize + 1] += 1;
+    }
+    for s in 0..n {
+        row_start[s + 1] += row_start[s];
+    }
+    let mut cursor = row_start[..n].to_vec();
+    let mut j = vec![0u32; total];
+    let mut shift = vec![Vec3::ZERO; if periodic { total } else { 0 }];
+    for f in found {
+        for (k, &[a, b]) in f.pair.iter().enumerate() {
+            let at = cursor[a as usize] as usize;
+            cursor[a as usize] += 1;
+            j[at] = b;
+            if periodic {
+                shift[at] = f.shift[k];
+            }
+        }
+    }
+    // Each row sorted by j (each j occurs at most once per row: the stencil cells are
+    // distinct), `ROW_CHUNK` rows per rayon work item.
+    let groups: Vec<Range<usize>> = (0..n.div_ceil(ROW_CHUNK))
+        .map(|k| row_start[k * ROW_CHUNK] as usize..row_start[n.min((k + 1) * ROW_CHUNK)] as usize)
+        .collect();
+    let row_start_ref = &row_start;
+    let sort_group = |k: usize, j: &mut [u32], shift: Option<&mut [Vec3]>| {
+        let base = row_start_ref[k * ROW_CHUNK] as usize;
+        let rows = (k * ROW_CHUNK..n.min((k + 1) * ROW_CHUNK))
+            .map(|s| row_start_ref[s] as usize - base..row_start_ref[s + 1] as usize - base);
+        match shift {
+            None => rows.for_each(|r| j[r].sort_unstable()),
+            Some(shift) => {
+                let mut row: Vec<(u32, Vec3)> = Vec::new();
+                for r in rows {
+                    row.clear();
+                    row.extend(j[r.clone()].iter().copied().zip(shift[r.clone()].iter().copied()));
+                    row.sort_unstable_by_key(|e| e.0);
+                    for ((jj, ss), e) in j[r.clone()].iter_mut().zip(&mut shift[r]).zip(&row) {
+                        (*jj, *ss) = *e;
+                    }
+                }
+            }
+        }
+    };
+    let j_groups = split_at_ranges(&mut j, &groups);
+    if periodic {
+        let shift_groups = split_at_ranges(&mut shift, &groups);
+        j_groups
+            .into_par_iter()
+            .zip(shift_groups)
+            .enumerate()
+            .with_max_len(1)
+            .for_each(|(k, (j, shift))| sort_group(k, j, Some(shift)));
+    } else {
+        j_groups
+            .into_par_iter()
+            .enumerate()
+            .with_max_len(1)
+            .for_each(|(k, j)| sort_group(k, j, None));
+    }
+    (row_start, j, shift)
+}
+
+/// `v` cut into the consecutive `ranges` (which tile it from index 0).
+fn split_at_ranges<'a, T>(mut v: &'a mut [T], ranges: &[Range<usize>]) -> Vec<&'a mut [T]> {
+    ranges
+        .iter()
+        .map(|r| {
+            let (head, tail) = std::mem::take(&mut v).split_at_mut(r.len());
+            v = tail;
+            head
         })
         .collect()
 }
