@@ -5,7 +5,7 @@ Both codes step the same drum, settled and turning, for the same number of steps
 step, alternating three times (scree, LIGGGHTS on 1 rank, LIGGGHTS on 2 ranks, then again), so
 that a shared machine's drift hits both alike. Prints particle-steps per second from the timed
 steps and from the whole process, per run, the medians and the ratio scree / LIGGGHTS (LIGGGHTS's
-better rank count), and writes the same as CSV.
+better rank count), that ratio round by round, and writes the runs as CSV.
 
 usage (from the repository root, after `cargo build --release`):
 
@@ -122,6 +122,14 @@ def main():
             peer_best = max(medians[c, key] for c in codes if c != scree)
             cells = "  ".join(f"{c} {medians[c, key]:.3e}" for c in codes)
             print(f"dt {dt} {label:<8} {cells}  ratio {medians[scree, key] / peer_best:.2f}")
+        # Per round: scree against the better LIGGGHTS of that round (timed steps).
+        per_round = []
+        for round_ in range(1, args.rounds + 1):
+            speed = {r["code"]: r["timed_psteps_per_s"] for r in rows
+                     if r["dt_s"] == dt and r["round"] == round_}
+            per_round.append(speed[scree] / max(v for c, v in speed.items() if c != scree))
+        print(f"dt {dt} rounds   " + ", ".join(f"{q:.2f}" for q in per_round)
+              + f"  (lowest {min(per_round):.2f})")
     print(f"written: {args.csv}")
 
 
