@@ -130,7 +130,8 @@ impl Grid {
         c[0] * self.stride[0] + c[1] * self.stride[1] + c[2] * self.stride[2]
     }
 
-    /// The axis whose neighbouring cells have consecutive indices (the one of fewest cells).
+    /// An axis whose neighbouring cells have consecutive indices: the one of fewest cells, or,
+    /// when that axis has a single cell, the first axis of stride 1.
     pub(crate) fn fastest_axis(&self) -> usize {
         (0..3).position(|a| self.stride[a] == 1).unwrap_or(0)
     }

@@ -75,7 +75,7 @@ pub struct NeighborList {
     steps_since_build: u64,
     /// Listed pairs that did not touch at the last rebuild (count): what the skin costs a step.
     #[serde(default)]
-    apart_at_build: u64,
+    pub(crate) apart_at_build: u64,
     /// True when the next rebuild may adapt the skin: set by [`NeighborList::update`] when a
     /// particle moved out of the skin, false after a forced rebuild (first, invalidated,
     /// particles added or removed), whose interval says nothing of the flow.
@@ -477,8 +477,9 @@ fn find_pairs(
         .collect()
 }
 
-/// The stencil entries of the fastest axis as runs of consecutive cells with the same image
-/// shift: (first cell, last cell, shift in m), at most three.
+/// The stencil entries of the fastest axis (at most three) as runs of consecutive cells with the
+/// same image shift: (first cell, last cell, shift in m); two at most for a stencil, which wraps
+/// once at most.
 fn runs_of(entries: &[(usize, Real)]) -> [Option<(usize, usize, Real)>; 3] {
     let mut runs: [Option<(usize, usize, Real)>; 3] = [None; 3];
     let mut k = 0;
@@ -576,8 +577,8 @@ fn into_rows(
             }
         }
     }
-    // Each row sorted by j (each j occurs at most once per row: the stencil cells are
-    // distinct), `ROW_CHUNK` rows per rayon work item.
+    // Each row sorted by j (each j occurs at most once per row: the stencil cells are distinct
+    // and each pair is found from one side only), `ROW_CHUNK` rows per rayon work item.
     let groups: Vec<Range<usize>> = (0..n.div_ceil(ROW_CHUNK))
         .map(|k| row_start[k * ROW_CHUNK] as usize..row_start[n.min((k + 1) * ROW_CHUNK)] as usize)
         .collect();
