@@ -21,7 +21,7 @@ use wide::CmpLt;
 /// Pair loops run as one task below this many pairs (about 0.1 ms of work on one core), else in
 /// tasks of at most [`PAIRS_PER_TASK`] (see [`items_per_task`]).
 const PARALLEL_PAIRS: usize = 4096;
-/// The most pairs per task of a parallel pair loop: the base drum's 21,627 candidates make
+/// The most pairs per rayon task of a parallel pair loop: the base drum's 21,627 candidates make
 /// 22 tasks, which two threads share to within a few percent of a loop (`docs/performance.md`).
 const PAIRS_PER_TASK: usize = 1024;
 /// The pair loop tests this many candidates at a time before it evaluates the touching ones (a
@@ -32,7 +32,7 @@ const PARALLEL_PARTICLES: usize = 4096;
 /// The wall loop runs as one task below this many particles near a wall (about 0.1 ms of work
 /// on one core, a contact or two each).
 const PARALLEL_WALL_PARTICLES: usize = 1024;
-/// The most particles per task of a parallel gather or wall loop.
+/// The most particles per rayon task of a parallel gather or wall loop.
 const PARTICLES_PER_TASK: usize = 512;
 
 /// The particle–particle kernel of the installed law and its rolling resistance.

@@ -21,7 +21,7 @@ use scree_core::{
 
 /// Integration runs as one task below this many particles.
 const PARALLEL_PARTICLES: usize = 4096;
-/// The most particles per task of a parallel integration loop.
+/// The most particles per rayon task of a parallel integration loop.
 const PARTICLES_PER_TASK: usize = 2048;
 
 /// Which integration systems a scene needs.
