@@ -5,8 +5,10 @@
 //! order-dependent sums, so results are bitwise identical whatever the thread count.
 
 use bevy_ecs::prelude::*;
+use rayon::iter::Either;
+use rayon::prelude::*;
 use scree_broadphase::NeighborList;
-use scree_core::{Loads, Particles, Real, SimClock, Vec3, Vec4, items_per_task, run_tasks};
+use scree_core::{Loads, Particles, Real, SimClock, Vec3, Vec4, items_per_task};
 use scree_walls::Walls;
 
 use crate::kernel::{ContactPoint, PairKernel};
@@ -250,54 +252,51 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
     let (p, l) = (&*particles, &*list);
     let task = items_per_task(n, PARALLEL_PAIRS, PAIRS_PER_TASK);
     // Optional outputs split into the same tasks as the forces (absent ones as `None`).
-    let tasks = load
-        .chunks_mut(task)
-        .zip(record.chunks_mut(task))
-        .zip(history.history.chunks_mut(task))
-        .zip(
-            rolling
-                .chunks_mut(task)
-                .map(Some)
-                .chain(std::iter::repeat_with(|| None)),
-        );
-    run_tasks(tasks, |t, (((load, record), history), rolling)| {
-        let first = t * task;
-        let mut out = TaskLoads::<K> {
-            first,
-            load,
-            history,
-            rolling,
-        };
-        // Each block of candidates is first tested without a branch: each pair's record
-        // index written in order (the next packed record, or the zero record), the touching
-        // pairs listed. A branch on touching is mispredicted for a good part of the
-        // candidates (about half of them are apart in a dense bed at dt = 1e-5 s), and each
-        // misprediction discards the work the processor had started past it. The listed
-        // pairs are then evaluated in groups of LANES, so that no lane is wasted.
-        let zero_record = n as u32;
-        let mut packed = 0;
-        let mut touching = [0u16; PAIR_BLOCK];
-        for start in (0..record.len()).step_by(PAIR_BLOCK) {
-            let block = start..(start + PAIR_BLOCK).min(record.len());
-            let (mut nt, block_packed) = (0, packed);
-            for (b, local) in block.enumerate() {
-                let touches = touches(p, l, first + local);
-                out.keep_history_if(local, touches);
-                record[local] = [zero_record, (first + packed) as u32][usize::from(touches)];
-                touching[nt] = b as u16;
-                nt += usize::from(touches);
-                packed += usize::from(touches);
-            }
-            for (g, group) in touching[..nt].chunks(LANES).enumerate() {
-                let mut locals = [0; LANES];
-                for (local, &b) in locals.iter_mut().zip(group) {
-                    *local = start + usize::from(b);
+    let tasks = n.div_ceil(task);
+    load.par_chunks_mut(task)
+        .zip(record.par_chunks_mut(task))
+        .zip(history.history.par_chunks_mut(task))
+        .zip(optional_chunks(rolling, task, tasks))
+        .enumerate()
+        .with_max_len(1)
+        .for_each(|(t, (((load, record), history), rolling))| {
+            let first = t * task;
+            let mut out = TaskLoads::<K> {
+                first,
+                load,
+                history,
+                rolling,
+            };
+            // Each block of candidates is first tested without a branch: each pair's record
+            // index written in order (the next packed record, or the zero record), the touching
+            // pairs listed. A branch on touching is mispredicted for a good part of the
+            // candidates (about half of them are apart in a dense bed at dt = 1e-5 s), and each
+            // misprediction discards the work the processor had started past it. The listed
+            // pairs are then evaluated in groups of LANES, so that no lane is wasted.
+            let zero_record = n as u32;
+            let mut packed = 0;
+            let mut touching = [0u16; PAIR_BLOCK];
+            for start in (0..record.len()).step_by(PAIR_BLOCK) {
+                let block = start..(start + PAIR_BLOCK).min(record.len());
+                let (mut nt, block_packed) = (0, packed);
+                for (b, local) in block.enumerate() {
+                    let touches = touches(p, l, first + local);
+                    out.keep_history_if(local, touches);
+                    record[local] = [zero_record, (first + packed) as u32][usize::from(touches)];
+                    touching[nt] = b as u16;
+                    nt += usize::from(touches);
+                    packed += usize::from(touches);
                 }
-                let to = block_packed + g * LANES;
-                out.evaluate(&kernels, p, l, &locals[..group.len()], to, dt);
+                for (g, group) in touching[..nt].chunks(LANES).enumerate() {
+                    let mut locals = [0; LANES];
+                    for (local, &b) in locals.iter_mut().zip(group) {
+                        *local = start + usize::from(b);
+                    }
+                    let to = block_packed + g * LANES;
+                    out.evaluate(&kernels, p, l, &locals[..group.len()], to, dt);
+                }
             }
-        }
-    });
+        });
 }
 
 /// One task's share of the pair loop's outputs and histories.
@@ -365,6 +364,20 @@ fn touches(p: &Particles, list: &NeighborList, k: usize) -> bool {
     }
     let reach = pa.w + pb.w;
     d.length_squared() < reach * reach
+}
+
+/// `v` in chunks of `task`, or `tasks` times `None` when `v` is empty (an output the law
+/// does not produce), as a parallel iterator that allocates nothing.
+fn optional_chunks(
+    v: &mut [Vec4],
+    task: usize,
+    tasks: usize,
+) -> impl IndexedParallelIterator<Item = Option<&mut [Vec4]>> {
+    if v.is_empty() {
+        Either::Right((0..tasks).into_par_iter().map(|_| None))
+    } else {
+        Either::Left(v.par_chunks_mut(task).map(Some))
+    }
 }
 
 /// The geometry of [`LANES`] touching candidate pairs, computed lane by lane with the scalar
@@ -528,75 +541,79 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
     let pos = &particles.position;
     let far = std::mem::size_of_val(&pl[..]) > PREFETCH_ABOVE_BYTES;
     let task = items_per_task(n, PARALLEL_PARTICLES, PARTICLES_PER_TASK);
-    let tasks = force.chunks_mut(task).zip(torque.chunks_mut(task));
-    run_tasks(tasks, |c, (force, torque)| {
-        for (s, (f, t)) in (c * task..).zip(force.iter_mut().zip(torque.iter_mut())) {
-            let own = l.row_start[s] as usize..l.row_start[s + 1] as usize;
-            let as_j = l.as_j_start[s] as usize..l.as_j_start[s + 1] as usize;
-            // The records read as j are scattered over the pair list: where they outgrow
-            // the cache, ask for those of some particles ahead now, so that they arrive
-            // while these are summed.
-            if far {
-                let ahead = l
-                    .as_j_pairs
-                    .get(as_j.start + GATHER_PREFETCH..as_j.end + GATHER_PREFETCH);
-                for &k in ahead.unwrap_or(&[]) {
-                    let r = record[k as usize] as usize;
-                    prefetch(&pl[r]);
-                    if R::PAIR_TORQUE {
-                        prefetch(&pr[r]);
+    force
+        .par_chunks_mut(task)
+        .zip(torque.par_chunks_mut(task))
+        .enumerate()
+        .with_max_len(1)
+        .for_each(|(c, (force, torque))| {
+            for (s, (f, t)) in (c * task..).zip(force.iter_mut().zip(torque.iter_mut())) {
+                let own = l.row_start[s] as usize..l.row_start[s + 1] as usize;
+                let as_j = l.as_j_start[s] as usize..l.as_j_start[s + 1] as usize;
+                // The records read as j are scattered over the pair list: where they outgrow
+                // the cache, ask for those of some particles ahead now, so that they arrive
+                // while these are summed.
+                if far {
+                    let ahead = l
+                        .as_j_pairs
+                        .get(as_j.start + GATHER_PREFETCH..as_j.end + GATHER_PREFETCH);
+                    for &k in ahead.unwrap_or(&[]) {
+                        let r = record[k as usize] as usize;
+                        prefetch(&pl[r]);
+                        if R::PAIR_TORQUE {
+                            prefetch(&pr[r]);
+                        }
                     }
                 }
-            }
-            let other = &l.as_j_pairs[as_j];
-            // One pass over each side: the force and the torque arm share a cache line.
-            let radius = pos[s].w;
-            let lever = |q: Vec4| (radius - q.w) * q.truncate();
-            let (mut sum, mut tsum) = (Vec4::ZERO, Vec3::ZERO);
-            for &r in &record[own.clone()] {
-                let load = &pl[r as usize];
-                sum += load.force;
-                if K::HAS_TANGENTIAL {
-                    tsum += lever(load.torque_arm);
-                }
-            }
-            let mut normal_sum = sum.w;
-            let mut fsum = sum.truncate();
-            for &k in other {
-                let load = &pl[record[k as usize] as usize];
-                fsum -= load.force.truncate();
-                normal_sum += load.force.w;
-                if K::HAS_TANGENTIAL {
-                    tsum += lever(load.torque_arm);
-                }
-            }
-            *f = fsum.extend(0.0);
-            if R::PAIR_TORQUE {
+                let other = &l.as_j_pairs[as_j];
+                // One pass over each side: the force and the torque arm share a cache line.
+                let radius = pos[s].w;
+                let lever = |q: Vec4| (radius - q.w) * q.truncate();
+                let (mut sum, mut tsum) = (Vec4::ZERO, Vec3::ZERO);
                 for &r in &record[own.clone()] {
-                    tsum += pr[r as usize].truncate();
+                    let load = &pl[r as usize];
+                    sum += load.force;
+                    if K::HAS_TANGENTIAL {
+                        tsum += lever(load.torque_arm);
+                    }
                 }
+                let mut normal_sum = sum.w;
+                let mut fsum = sum.truncate();
                 for &k in other {
-                    tsum -= pr[record[k as usize] as usize].truncate();
+                    let load = &pl[record[k as usize] as usize];
+                    fsum -= load.force.truncate();
+                    normal_sum += load.force.w;
+                    if K::HAS_TANGENTIAL {
+                        tsum += lever(load.torque_arm);
+                    }
                 }
+                *f = fsum.extend(0.0);
+                if R::PAIR_TORQUE {
+                    for &r in &record[own.clone()] {
+                        tsum += pr[r as usize].truncate();
+                    }
+                    for &k in other {
+                        tsum -= pr[record[k as usize] as usize].truncate();
+                    }
+                }
+                // Own-spin models scale with the sum of the normal forces: one evaluation per
+                // particle instead of one per contact.
+                let rolling = if R::SPIN_CAP {
+                    rolling_model.own_spin_magnitude(&RollingContact {
+                        normal: Vec3::ZERO,
+                        relative_spin: Vec3::ZERO,
+                        normal_force: normal_sum,
+                        effective_radius: radius,
+                        radius,
+                        inverse_inertia: 0.0,
+                        dt: 0.0,
+                    })
+                } else {
+                    0.0
+                };
+                *t = tsum.extend(rolling);
             }
-            // Own-spin models scale with the sum of the normal forces: one evaluation per
-            // particle instead of one per contact.
-            let rolling = if R::SPIN_CAP {
-                rolling_model.own_spin_magnitude(&RollingContact {
-                    normal: Vec3::ZERO,
-                    relative_spin: Vec3::ZERO,
-                    normal_force: normal_sum,
-                    effective_radius: radius,
-                    radius,
-                    inverse_inertia: 0.0,
-                    dt: 0.0,
-                })
-            } else {
-                0.0
-            };
-            *t = tsum.extend(rolling);
-        }
-    });
+        });
 }
 
 /// How many entries of the as-j pair list ahead [`gather_pair_loads`] prefetches their records
@@ -650,65 +667,67 @@ pub fn compute_wall_forces<K: PairKernel, R: RollingResistance>(
         "update_wall_neighbors sizes the wall history"
     );
     let Loads { force, torque } = &mut *loads;
-    let tasks = force
-        .chunks_mut(task)
-        .zip(torque.chunks_mut(task))
-        .zip(history.history.chunks_mut(task * nw));
-    run_tasks(tasks, |c, ((f, t), hist)| {
-        let first = c * task;
-        for (s, near) in neighbors.in_slots(first..first + f.len()) {
-            let v = p.velocity[s];
-            if v.w == 0.0 {
-                // A kinematic sphere moves with its wall: walls do not touch it.
-                continue;
-            }
-            let (f, t) = (&mut f[s - first], &mut t[s - first]);
-            let x = p.position[s].truncate();
-            let r = p.position[s].w;
-            for &w in near {
-                let (wall, m) = (&walls[w as usize], of_wall[w as usize]);
-                let h = &mut hist[(s - first) * nw + w as usize];
-                let Some(c) = wall.contact(x, r) else {
-                    *h = K::History::default();
+    force
+        .par_chunks_mut(task)
+        .zip(torque.par_chunks_mut(task))
+        .zip(history.history.par_chunks_mut(task * nw))
+        .enumerate()
+        .with_max_len(1)
+        .for_each(|(c, ((f, t), hist))| {
+            let first = c * task;
+            for (s, near) in neighbors.in_slots(first..first + f.len()) {
+                let v = p.velocity[s];
+                if v.w == 0.0 {
+                    // A kinematic sphere moves with its wall: walls do not touch it.
                     continue;
-                };
-                let (kernel, rolling_model) = &materials[usize::from(m)];
-                // Contact point in the middle of the overlap, at R − δn/2 from the centre.
-                let lever = r - 0.5 * c.overlap;
-                let mut velocity = v.truncate() - wall.velocity_at(x - lever * c.normal);
-                if K::HAS_TANGENTIAL {
-                    velocity -= lever * p.angular_velocity[s].truncate().cross(c.normal);
                 }
-                let contact = ContactPoint {
-                    normal: c.normal,
-                    overlap: c.overlap,
-                    velocity,
-                    effective_radius: r,
-                    effective_mass: 1.0 / v.w,
-                };
-                let cf = kernel.force(&contact, h, dt);
-                *f += (cf.normal * c.normal + cf.tangential).extend(0.0);
-                if K::HAS_TANGENTIAL {
-                    *t += (lever * cf.tangential.cross(c.normal)).extend(0.0);
-                }
-                if R::SPIN_CAP || R::PAIR_TORQUE {
-                    let w = p.angular_velocity[s];
-                    let c = RollingContact {
-                        normal: c.normal,
-                        relative_spin: w.truncate() - wall.motion.angular_velocity,
-                        normal_force: cf.normal.abs(),
-                        effective_radius: r,
-                        radius: r,
-                        inverse_inertia: w.w,
-                        dt,
+                let (f, t) = (&mut f[s - first], &mut t[s - first]);
+                let x = p.position[s].truncate();
+                let r = p.position[s].w;
+                for &w in near {
+                    let (wall, m) = (&walls[w as usize], of_wall[w as usize]);
+                    let h = &mut hist[(s - first) * nw + w as usize];
+                    let Some(c) = wall.contact(x, r) else {
+                        *h = K::History::default();
+                        continue;
                     };
-                    if R::SPIN_CAP {
-                        t.w += rolling_model.own_spin_magnitude(&c);
-                    } else {
-                        *t += rolling_model.pair_torque(&c).extend(0.0);
+                    let (kernel, rolling_model) = &materials[usize::from(m)];
+                    // Contact point in the middle of the overlap, at R − δn/2 from the centre.
+                    let lever = r - 0.5 * c.overlap;
+                    let mut velocity = v.truncate() - wall.velocity_at(x - lever * c.normal);
+                    if K::HAS_TANGENTIAL {
+                        velocity -= lever * p.angular_velocity[s].truncate().cross(c.normal);
+                    }
+                    let contact = ContactPoint {
+                        normal: c.normal,
+                        overlap: c.overlap,
+                        velocity,
+                        effective_radius: r,
+                        effective_mass: 1.0 / v.w,
+                    };
+                    let cf = kernel.force(&contact, h, dt);
+                    *f += (cf.normal * c.normal + cf.tangential).extend(0.0);
+                    if K::HAS_TANGENTIAL {
+                        *t += (lever * cf.tangential.cross(c.normal)).extend(0.0);
+                    }
+                    if R::SPIN_CAP || R::PAIR_TORQUE {
+                        let w = p.angular_velocity[s];
+                        let c = RollingContact {
+                            normal: c.normal,
+                            relative_spin: w.truncate() - wall.motion.angular_velocity,
+                            normal_force: cf.normal.abs(),
+                            effective_radius: r,
+                            radius: r,
+                            inverse_inertia: w.w,
+                            dt,
+                        };
+                        if R::SPIN_CAP {
+                            t.w += rolling_model.own_spin_magnitude(&c);
+                        } else {
+                            *t += rolling_model.pair_torque(&c).extend(0.0);
+                        }
                     }
                 }
             }
-        }
-    });
+        });
 }

@@ -14,9 +14,10 @@
 //! just stopped the spin, and the spin would alternate between 0 and Δt·T/I step by step.
 
 use bevy_ecs::prelude::*;
+use rayon::prelude::*;
 use scree_core::{
     Gravity, Loads, Particles, Real, SimClock, StepSchedule, StepSystems, Vec3, Vec4,
-    items_per_task, run_tasks,
+    items_per_task,
 };
 
 /// Integration runs as one task below this many particles.
@@ -88,15 +89,13 @@ pub fn integrate_translation(
         position, velocity, ..
     } = &mut *particles;
     let task = items_per_task(position.len(), PARALLEL_PARTICLES, PARTICLES_PER_TASK);
-    let tasks = position
-        .chunks_mut(task)
-        .zip(velocity.chunks_mut(task))
-        .zip(loads.force.chunks(task));
-    run_tasks(tasks, |_, ((x, v), f)| {
-        for ((x, v), f) in x.iter_mut().zip(v.iter_mut()).zip(f) {
-            translate(x, v, *f, g, dt);
-        }
-    });
+    position
+        .par_iter_mut()
+        .zip(velocity.par_iter_mut())
+        .zip(loads.force.par_iter())
+        .with_min_len(task)
+        .with_max_len(task)
+        .for_each(|((x, v), f)| translate(x, v, *f, g, dt));
 }
 
 /// Kick and drift of the centres and kick of the spins (with `ROLLING`, the rolling resistance
@@ -115,17 +114,23 @@ pub fn integrate_motion<const ROLLING: bool>(
         ..
     } = &mut *particles;
     let task = items_per_task(position.len(), PARALLEL_PARTICLES, PARTICLES_PER_TASK);
-    let tasks = position
-        .chunks_mut(task)
-        .zip(velocity.chunks_mut(task))
-        .zip(angular_velocity.chunks_mut(task))
-        .zip(loads.force.chunks(task).zip(loads.torque.chunks(task)));
-    run_tasks(tasks, |_, (((x, v), w), (f, t))| {
-        for ((x, v), f) in x.iter_mut().zip(v.iter_mut()).zip(f) {
-            translate(x, v, *f, g, dt);
-        }
-        for (w, t) in w.iter_mut().zip(t) {
-            rotate::<ROLLING>(w, *t, dt);
-        }
-    });
+    position
+        .par_chunks_mut(task)
+        .zip(velocity.par_chunks_mut(task))
+        .zip(angular_velocity.par_chunks_mut(task))
+        .zip(
+            loads
+                .force
+                .par_chunks(task)
+                .zip(loads.torque.par_chunks(task)),
+        )
+        .with_max_len(1)
+        .for_each(|(((x, v), w), (f, t))| {
+            for ((x, v), f) in x.iter_mut().zip(v.iter_mut()).zip(f) {
+                translate(x, v, *f, g, dt);
+            }
+            for (w, t) in w.iter_mut().zip(t) {
+                rotate::<ROLLING>(w, *t, dt);
+            }
+        });
 }
