@@ -355,7 +355,8 @@ impl NeighborList {
         self.i.clear();
         self.i.reserve(total);
         for (s, row) in self.row_start.windows(2).enumerate() {
-            self.i.extend(std::iter::repeat_n(s as u32, (row[1] - row[0]) as usize));
+            self.i
+                .extend(std::iter::repeat_n(s as u32, (row[1] - row[0]) as usize));
         }
 
         // Transposed index: counting sort of the pairs by j.
@@ -593,7 +594,12 @@ fn into_rows(
                 let mut row: Vec<(u32, Vec3)> = Vec::new();
                 for r in rows {
                     row.clear();
-                    row.extend(j[r.clone()].iter().copied().zip(shift[r.clone()].iter().copied()));
+                    row.extend(
+                        j[r.clone()]
+                            .iter()
+                            .copied()
+                            .zip(shift[r.clone()].iter().copied()),
+                    );
                     row.sort_unstable_by_key(|e| e.0);
                     for ((jj, ss), e) in j[r.clone()].iter_mut().zip(&mut shift[r]).zip(&row) {
                         (*jj, *ss) = *e;

@@ -138,7 +138,11 @@ fn matches_brute_force_open_and_periodic() {
         assert!(brute.len() > 1000, "{mask:?}: {} pairs", brute.len());
         assert_eq!(listed(&list, &p), brute, "periodic mask {mask:?}");
         let touching = brute_force(&p, 0.0, &periodic).len();
-        assert_eq!(list.apart_at_build as usize, brute.len() - touching, "pairs apart");
+        assert_eq!(
+            list.apart_at_build as usize,
+            brute.len() - touching,
+            "pairs apart"
+        );
         assert!(list.previous_pair.iter().all(|&q| q == NO_PAIR));
         if periodic.is_periodic() {
             assert!(list.shift.iter().any(|s| *s != Vec3::ZERO));
@@ -197,7 +201,11 @@ fn matches_brute_force_on_short_periods() {
         assert!(across > 100, "case {k}: {across} pairs across a boundary");
         assert_eq!(listed, brute, "case {k}: periods {periods:?}");
         let touching = brute_force(&p, 0.0, &periodic).len();
-        assert_eq!(list.apart_at_build as usize, brute.len() - touching, "case {k}: apart");
+        assert_eq!(
+            list.apart_at_build as usize,
+            brute.len() - touching,
+            "case {k}: apart"
+        );
         // The same list on one thread.
         let single = rayon::ThreadPoolBuilder::new()
             .num_threads(1)
