@@ -285,7 +285,8 @@ impl NeighborList {
         let n = particles.len();
         assert!(n < u32::MAX as usize, "too many particles for u32 slots");
         let periodic = config.periodic;
-        if periodic.is_periodic() {
+        let any_periodic = periodic.is_periodic();
+        if any_periodic {
             particles
                 .position
                 .par_iter_mut()
@@ -316,29 +317,23 @@ impl NeighborList {
             self.sorts += 1;
         }
 
-        // Counting sort of the slots into cells; within a cell, slots increase.
-        let n_cells = grid.count();
-        let mut cell_start = vec![0u32; n_cells + 1];
-        for &c in &cell_of {
-            cell_start[c as usize + 1] += 1;
-        }
-        for c in 0..n_cells {
-            cell_start[c + 1] += cell_start[c];
-        }
-        let mut cursor = cell_start[..n_cells].to_vec();
+        // The slots sorted into cells; within a cell, slots increase.
         let mut cell_items = vec![0u32; n];
-        for (s, &c) in cell_of.iter().enumerate() {
-            cell_items[cursor[c as usize] as usize] = s as u32;
-            cursor[c as usize] += 1;
-        }
+        let cell_start = counting_sort(
+            grid.count(),
+            cell_of.iter().copied().zip(0..n as u32),
+            |at, s| cell_items[at] = s,
+        );
 
         let cells = (&grid, &cell_of[..], &cell_start[..], &cell_items[..]);
         // A short periodic axis needs the minimum image of every pair; other axes take the
         // stencil's shift as it is, with no per-pair work.
         let found = if grid.has_short_axis() {
-            find_pairs(particles, cells, config.skin, |d, s| grid.min_image(d, s))
+            find_pairs(particles, cells, config.skin, any_periodic, |d, s| {
+                grid.min_image(d, s)
+            })
         } else {
-            find_pairs(particles, cells, config.skin, |_, s| s)
+            find_pairs(particles, cells, config.skin, any_periodic, |_, s| s)
         };
 
         let old_j = std::mem::take(&mut self.j);
@@ -351,7 +346,7 @@ impl NeighborList {
             total < u32::MAX as usize,
             "too many neighbour pairs for u32 indices"
         );
-        (self.row_start, self.j, self.shift) = into_rows(&found, n, total, periodic.is_periodic());
+        (self.row_start, self.j, self.shift) = into_rows(&found, n, total, any_periodic);
         self.i.clear();
         self.i.reserve(total);
         for (s, row) in self.row_start.windows(2).enumerate() {
@@ -359,20 +354,11 @@ impl NeighborList {
                 .extend(std::iter::repeat_n(s as u32, (row[1] - row[0]) as usize));
         }
 
-        // Transposed index: counting sort of the pairs by j.
-        let mut as_j_start = vec![0u32; n + 1];
-        for &j in &self.j {
-            as_j_start[j as usize + 1] += 1;
-        }
-        for s in 0..n {
-            as_j_start[s + 1] += as_j_start[s];
-        }
-        let mut cursor = as_j_start[..n].to_vec();
+        // Transposed index: the pairs sorted by j.
         let mut as_j_pairs = vec![0u32; total];
-        for (p, &j) in self.j.iter().enumerate() {
-            as_j_pairs[cursor[j as usize] as usize] = p as u32;
-            cursor[j as usize] += 1;
-        }
+        let as_j_start = counting_sort(n, self.j.iter().copied().zip(0..total as u32), |at, p| {
+            as_j_pairs[at] = p;
+        });
         self.as_j_start = as_j_start;
         self.as_j_pairs = as_j_pairs;
 
@@ -405,18 +391,19 @@ impl NeighborList {
 /// run of `cell_items` (two where a periodic axis wraps): a slot reads some five runs of about
 /// four candidates instead of fourteen cells of one or two, and tests each candidate without a
 /// branch, since neither a cell's item count nor whether a candidate is near can be predicted.
-/// `cells` is the grid with each slot's cell, the cell offsets and the slots per cell; `image`
-/// maps a candidate's separation `x_i − x_j` (m) and its stencil shift (m) to its image shift.
+/// `cells` is the grid with each slot's cell, the cell offsets and the slots per cell;
+/// `periodic` says whether some axis is periodic, so that image shifts are kept; `image` maps a
+/// candidate's separation `x_i − x_j` (m) and its stencil shift (m) to its image shift.
 fn find_pairs(
     particles: &Particles,
     (grid, cell_of, cell_start, cell_items): (&Grid, &[u32], &[u32], &[u32]),
     skin: Real,
+    periodic: bool,
     image: impl Fn(Vec3, Vec3) -> Vec3 + Sync,
 ) -> Vec<FoundPairs> {
     let n = particles.len();
     let pos = &particles.position;
     let id = &particles.id;
-    let periodic = grid.period.iter().any(Option::is_some);
     let a0 = grid.fastest_axis();
     let (a1, a2) = ((a0 + 1) % 3, (a0 + 2) % 3);
     (0..n.div_ceil(ROW_CHUNK))
@@ -557,27 +544,18 @@ fn into_rows(
     total: usize,
     periodic: bool,
 ) -> (Vec<u32>, Vec<u32>, Vec<Vec3>) {
-    // Counting sort by i.
-    let mut row_start = vec![0u32; n + 1];
-    for &[a, _] in found.iter().flat_map(|f| &f.pair) {
-        row_start[a as usize + 1] += 1;
-    }
-    for s in 0..n {
-        row_start[s + 1] += row_start[s];
-    }
-    let mut cursor = row_start[..n].to_vec();
+    // Sorted by i, each pair with its j and, on periodic axes, its shift.
     let mut j = vec![0u32; total];
     let mut shift = vec![Vec3::ZERO; if periodic { total } else { 0 }];
-    for f in found {
-        for (k, &[a, b]) in f.pair.iter().enumerate() {
-            let at = cursor[a as usize] as usize;
-            cursor[a as usize] += 1;
-            j[at] = b;
-            if periodic {
-                shift[at] = f.shift[k];
-            }
+    let pairs = found.iter().flat_map(|f| {
+        (f.pair.iter().enumerate()).map(move |(k, &[a, b])| (a, (b, f.shift.get(k).copied())))
+    });
+    let row_start = counting_sort(n, pairs, |at, (b, image)| {
+        j[at] = b;
+        if let Some(image) = image {
+            shift[at] = image;
         }
-    }
+    });
     // Each row sorted by j (each j occurs at most once per row: the stencil cells are distinct
     // and each pair is found from one side only), `ROW_CHUNK` rows per rayon work item.
     let groups: Vec<Range<usize>> = (0..n.div_ceil(ROW_CHUNK))
@@ -609,22 +587,45 @@ fn into_rows(
         }
     };
     let j_groups = split_at_ranges(&mut j, &groups);
-    if periodic {
-        let shift_groups = split_at_ranges(&mut shift, &groups);
-        j_groups
-            .into_par_iter()
-            .zip(shift_groups)
-            .enumerate()
-            .with_max_len(1)
-            .for_each(|(k, (j, shift))| sort_group(k, j, Some(shift)));
+    let shift_groups: Vec<Option<&mut [Vec3]>> = if periodic {
+        split_at_ranges(&mut shift, &groups)
+            .into_iter()
+            .map(Some)
+            .collect()
     } else {
-        j_groups
-            .into_par_iter()
-            .enumerate()
-            .with_max_len(1)
-            .for_each(|(k, j)| sort_group(k, j, None));
-    }
+        groups.iter().map(|_| None).collect()
+    };
+    j_groups
+        .into_par_iter()
+        .zip(shift_groups)
+        .enumerate()
+        .with_max_len(1)
+        .for_each(|(k, (j, shift))| sort_group(k, j, shift));
     (row_start, j, shift)
+}
+
+/// Stable counting sort of `(key, item)` pairs into `buckets` buckets (keys below `buckets`):
+/// hands each item to `put` with its place in key order (ties in the order of `items`), and
+/// returns the bucket offsets, length `buckets + 1`.
+fn counting_sort<T>(
+    buckets: usize,
+    items: impl Iterator<Item = (u32, T)> + Clone,
+    mut put: impl FnMut(usize, T),
+) -> Vec<u32> {
+    let mut start = vec![0u32; buckets + 1];
+    for (key, _) in items.clone() {
+        start[key as usize + 1] += 1;
+    }
+    for b in 0..buckets {
+        start[b + 1] += start[b];
+    }
+    let mut cursor = start[..buckets].to_vec();
+    for (key, item) in items {
+        let at = &mut cursor[key as usize];
+        put(*at as usize, item);
+        *at += 1;
+    }
+    start
 }
 
 /// `v` cut into the consecutive `ranges` (which tile it from index 0).
