@@ -14,6 +14,7 @@
 //! - [`format_number`]: the one formatter of numbers in messages (3 significant figures).
 
 pub mod atomic_file;
+mod awake;
 mod clock;
 mod error;
 mod loads;
@@ -24,6 +25,7 @@ pub mod state;
 pub mod tagged;
 
 pub use atomic_file::{write_atomic, write_atomic_with};
+pub use awake::with_pool_awake;
 pub use clock::{Gravity, SimClock};
 pub use error::{ConfigError, ConfigResult, Location, allowed_range};
 pub use loads::Loads;

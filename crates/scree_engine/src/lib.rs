@@ -252,11 +252,14 @@ impl Simulation {
             .run(&mut self.world, sample, self.times.as_mut());
     }
 
-    /// Advances the simulation by `steps` time steps.
+    /// Advances the simulation by `steps` time steps, with the pool's threads kept awake
+    /// between the steps' parallel loops ([`scree_core::with_pool_awake`]).
     pub fn run(&mut self, steps: u64) {
-        for _ in 0..steps {
-            self.step();
-        }
+        scree_core::with_pool_awake(|| {
+            for _ in 0..steps {
+                self.step();
+            }
+        });
     }
 
     /// The systems of the schedule, per set.

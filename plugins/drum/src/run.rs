@@ -802,21 +802,24 @@ impl<'a> DrumRun<'a> {
             // health checks see the same states.
             let n = (chunk - done % chunk).min(steps - done);
             let start = Instant::now();
-            for k in done..done + n {
-                if phase == DrumPhase::SpinUp {
-                    self.set_rotation(omega_z * (k + 1) as Real / steps as Real);
+            scree_core::with_pool_awake(|| {
+                for k in done..done + n {
+                    if phase == DrumPhase::SpinUp {
+                        self.set_rotation(omega_z * (k + 1) as Real / steps as Real);
+                    }
+                    self.sim.step();
+                    self.progress_mut().phase_steps = k + 1;
+                    self.write_snapshot_if_due()?;
+                    if let Some((signal, name)) = self.control.stop_requested() {
+                        self.progress_mut().wall_time += start.elapsed().as_secs_f64();
+                        return Err(self.interrupted(signal, name));
+                    }
+                    if self.control.periodic_due() {
+                        self.write_checkpoint()?;
+                    }
                 }
-                self.sim.step();
-                self.progress_mut().phase_steps = k + 1;
-                self.write_snapshot_if_due()?;
-                if let Some((signal, name)) = self.control.stop_requested() {
-                    self.progress_mut().wall_time += start.elapsed().as_secs_f64();
-                    return Err(self.interrupted(signal, name));
-                }
-                if self.control.periodic_due() {
-                    self.write_checkpoint()?;
-                }
-            }
+                Ok(())
+            })?;
             let seconds = start.elapsed().as_secs_f64();
             self.progress_mut().wall_time += seconds;
             self.bar.inc(n);
