@@ -25,7 +25,7 @@ pub mod state;
 pub mod tagged;
 
 pub use atomic_file::{write_atomic, write_atomic_with};
-pub use awake::with_pool_awake;
+pub use awake::KeepAwake;
 pub use clock::{Gravity, SimClock};
 pub use error::{ConfigError, ConfigResult, Location, allowed_range};
 pub use loads::Loads;

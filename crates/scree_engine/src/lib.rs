@@ -253,13 +253,13 @@ impl Simulation {
     }
 
     /// Advances the simulation by `steps` time steps, with the pool's threads kept awake
-    /// between the steps' parallel loops ([`scree_core::with_pool_awake`]).
+    /// between the steps' parallel loops ([`scree_core::KeepAwake`]).
     pub fn run(&mut self, steps: u64) {
-        scree_core::with_pool_awake(|| {
-            for _ in 0..steps {
-                self.step();
-            }
-        });
+        let awake = scree_core::KeepAwake::new();
+        for _ in 0..steps {
+            awake.rearm();
+            self.step();
+        }
     }
 
     /// The systems of the schedule, per set.

@@ -796,30 +796,30 @@ impl<'a> DrumRun<'a> {
         let steps = self.phase_steps(phase);
         let chunk = (steps / 200).max(1);
         let omega_z = self.drum.omega_z();
+        // The pool's other threads poll for work between the steps' loops.
+        let awake = scree_core::KeepAwake::new();
         while self.progress().phase_steps < steps {
             let done = self.progress().phase_steps;
             // Chunks end at the same steps whether or not the run was resumed mid-chunk, so the
             // health checks see the same states.
             let n = (chunk - done % chunk).min(steps - done);
             let start = Instant::now();
-            scree_core::with_pool_awake(|| {
-                for k in done..done + n {
-                    if phase == DrumPhase::SpinUp {
-                        self.set_rotation(omega_z * (k + 1) as Real / steps as Real);
-                    }
-                    self.sim.step();
-                    self.progress_mut().phase_steps = k + 1;
-                    self.write_snapshot_if_due()?;
-                    if let Some((signal, name)) = self.control.stop_requested() {
-                        self.progress_mut().wall_time += start.elapsed().as_secs_f64();
-                        return Err(self.interrupted(signal, name));
-                    }
-                    if self.control.periodic_due() {
-                        self.write_checkpoint()?;
-                    }
+            for k in done..done + n {
+                if phase == DrumPhase::SpinUp {
+                    self.set_rotation(omega_z * (k + 1) as Real / steps as Real);
                 }
-                Ok(())
-            })?;
+                awake.rearm();
+                self.sim.step();
+                self.progress_mut().phase_steps = k + 1;
+                self.write_snapshot_if_due()?;
+                if let Some((signal, name)) = self.control.stop_requested() {
+                    self.progress_mut().wall_time += start.elapsed().as_secs_f64();
+                    return Err(self.interrupted(signal, name));
+                }
+                if self.control.periodic_due() {
+                    self.write_checkpoint()?;
+                }
+            }
             let seconds = start.elapsed().as_secs_f64();
             self.progress_mut().wall_time += seconds;
             self.bar.inc(n);
