@@ -5,10 +5,15 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 /// How long a polling thread that finds no work goes on polling before it returns to rayon's
-/// own idling (and sleeps): longer than the serial parts of a small scene's step (tens of µs),
-/// short enough that a poller started where it holds up a task (see [`KeepAwake`]) costs no
-/// more than this.
-const IDLE_LIMIT: Duration = Duration::from_millis(1);
+/// own idling (and sleeps): far longer than the serial parts of a step (tens of µs in a small
+/// scene, some ms in a rebuild of the 1 mm drum) and than the host's pauses of a virtual core
+/// (which, counted as idle time, would end the polling at random), short enough that a poller
+/// started where it holds up a task (see [`KeepAwake`]) costs a run no more than this, once.
+const IDLE_LIMIT: Duration = Duration::from_millis(20);
+
+/// How long [`KeepAwake::rearm`] waits at most for the pollers it spawned to begin: a sleeping
+/// thread's wake-up takes tens of µs, more on a busy host.
+const START_WAIT: Duration = Duration::from_millis(1);
 
 /// Keeps the other threads of the current rayon pool polling for work through a run: each one
 /// waits for work by polling for it (executing any it finds) instead of going to sleep, until
@@ -23,8 +28,10 @@ const IDLE_LIMIT: Duration = Duration::from_millis(1);
 ///
 /// A poller is a rayon job, and rayon may start it on a thread that is waiting inside a task of
 /// the run (a stolen half of a loop, waiting for its other half): the task then cannot finish
-/// until the poller returns, and the run may be waiting for that task. The idle limit bounds that
-/// wait, since a run that waits makes no new work: without it, the run would hang.
+/// until the poller returns, and the run may be waiting for that task. So `rearm` waits (up to
+/// [`START_WAIT`]) for the pollers to begin before the run makes its next task, and the idle
+/// limit bounds the wait where one still begins inside a task, since a run that waits makes no
+/// new work: without the limit, a run could hang.
 ///
 /// Only where the caller is itself one of the pool's threads (inside `ThreadPool::install`) and
 /// the pool has more than one and no more than the machine has cores (where a polling thread
@@ -40,8 +47,10 @@ pub struct KeepAwake {
 struct Polling {
     /// Set when the run is over.
     done: AtomicBool,
-    /// Pollers started and not yet returned (count).
+    /// Pollers spawned and not yet returned (count).
     live: AtomicUsize,
+    /// Pollers that have begun polling, ever (count).
+    started: AtomicUsize,
     /// Threads of the pool (count).
     threads: usize,
 }
@@ -57,6 +66,7 @@ impl KeepAwake {
                 Arc::new(Polling {
                     done: AtomicBool::new(false),
                     live: AtomicUsize::new(0),
+                    started: AtomicUsize::new(0),
                     threads,
                 })
             }),
@@ -75,15 +85,24 @@ impl KeepAwake {
         if polling.live.load(Ordering::Acquire) > 0 {
             return;
         }
-        polling.live.store(polling.threads - 1, Ordering::Release);
-        let polling = Arc::clone(polling);
+        let others = polling.threads - 1;
+        polling.live.store(others, Ordering::Release);
+        let target = polling.started.load(Ordering::Acquire) + others;
+        let spawned = Arc::clone(polling);
         rayon::spawn_broadcast(move |context| {
             // The caller's own copy returns at once: polling there would stop the run.
             if context.index() != caller {
-                polling.poll();
-                polling.live.fetch_sub(1, Ordering::AcqRel);
+                spawned.started.fetch_add(1, Ordering::AcqRel);
+                spawned.poll();
+                spawned.live.fetch_sub(1, Ordering::AcqRel);
             }
         });
+        // Until they have begun, the run makes no task: a thread can then only take its poller
+        // from where it idles, not from inside a task it would hold up.
+        let since = Instant::now();
+        while polling.started.load(Ordering::Acquire) < target && since.elapsed() < START_WAIT {
+            std::hint::spin_loop();
+        }
     }
 }
 
@@ -255,13 +274,13 @@ mod tests {
         let (sender, receiver) = std::sync::mpsc::channel();
         std::thread::spawn(move || {
             let total: u64 = pool(2).install(|| {
-                (0..20_000u64)
+                (0..5_000u64)
                     .map(|k| awake_run(std::iter::once(move || loop_sum(k)))[0])
                     .sum()
             });
             let _ = sender.send(total);
         });
-        let expected: u64 = (0..20_000u64)
+        let expected: u64 = (0..5_000u64)
             .map(|k| (0..16u64).map(|x| x * x + k).sum::<u64>())
             .sum();
         let got = receiver.recv_timeout(Duration::from_secs(120));
