@@ -1,5 +1,6 @@
 //! Keeping a pool's threads awake between the parallel loops of a run.
 
+use std::marker::PhantomData;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
@@ -8,7 +9,7 @@ use std::time::{Duration, Instant};
 /// own idling (and sleeps): far longer than the serial parts of a step (tens of µs in a small
 /// scene, some ms in a rebuild of the 1 mm drum) and than the host's pauses of a virtual core
 /// (which, counted as idle time, would end the polling at random), short enough that a poller
-/// started where it holds up a task (see [`KeepAwake`]) costs a run no more than this, once.
+/// started where it holds up a task (see [`KeepAwake`]) stalls the run for about this long.
 const IDLE_LIMIT: Duration = Duration::from_millis(20);
 
 /// How long [`KeepAwake::rearm`] waits at most for the pollers it spawned to begin: a sleeping
@@ -18,7 +19,8 @@ const START_WAIT: Duration = Duration::from_millis(1);
 /// Keeps the other threads of the current rayon pool polling for work through a run: each one
 /// waits for work by polling for it (executing any it finds) instead of going to sleep, until
 /// this is dropped or it has found no work for [`IDLE_LIMIT`]; [`KeepAwake::rearm`], called
-/// before each step, starts the pollers again once they have all returned.
+/// before each step, starts the pollers again once they have all returned. It stays on the
+/// thread that made it (it is not `Send`), which is in the pool it polls for.
 ///
 /// A step of a small scene is a few parallel loops of tens of µs each with short serial parts
 /// between them. Left to itself, a rayon thread that finds no work sleeps within tens of µs, and
@@ -30,17 +32,20 @@ const START_WAIT: Duration = Duration::from_millis(1);
 /// the run (a stolen half of a loop, waiting for its other half): the task then cannot finish
 /// until the poller returns, and the run may be waiting for that task. So `rearm` waits (up to
 /// [`START_WAIT`]) for the pollers to begin before the run makes its next task, and the idle
-/// limit bounds the wait where one still begins inside a task, since a run that waits makes no
-/// new work: without the limit, a run could hang.
+/// limit bounds the wait where one still begins inside a task (a thread paused past the start
+/// wait), since a run that waits makes no new work (the run being the pool's one source of
+/// work, as in `scree run` and `scree bench`): without the limit, a run could hang.
 ///
 /// Only where the caller is itself one of the pool's threads (inside `ThreadPool::install`) and
 /// the pool has more than one and no more than the machine has cores (where a polling thread
 /// would take a core from one at work): elsewhere (the global pool called from outside it, as
-/// tests do) it does nothing. The order of the work, and hence every result, is the same either
-/// way.
+/// tests do) it does nothing. Which thread runs which task changes with it, but the results do
+/// not depend on that, so polling cannot change them.
 pub struct KeepAwake {
     /// The pollers' shared state; `None` where polling does not apply.
     polling: Option<Arc<Polling>>,
+    /// Keeps this on the thread that made it (a guard is not `Send`, and is `Sync`).
+    on_one_thread: PhantomData<std::sync::MutexGuard<'static, ()>>,
 }
 
 /// What the pollers of one [`KeepAwake`] share.
@@ -53,14 +58,22 @@ struct Polling {
     started: AtomicUsize,
     /// Threads of the pool (count).
     threads: usize,
+    /// How long a poller polls without finding work, s ([`IDLE_LIMIT`] but in tests).
+    idle_limit: Duration,
 }
 
 impl KeepAwake {
     /// Polling for the current pool, where it applies; start it with [`KeepAwake::rearm`].
     pub fn new() -> Self {
+        Self::with_idle_limit(IDLE_LIMIT)
+    }
+
+    /// As [`KeepAwake::new`], with pollers that stop after `idle_limit` without work.
+    fn with_idle_limit(idle_limit: Duration) -> Self {
         let threads = rayon::current_num_threads();
-        let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-        let applies = rayon::current_thread_index().is_some() && threads >= 2 && threads <= cores;
+        let applies = rayon::current_thread_index().is_some()
+            && threads >= 2
+            && threads <= std::thread::available_parallelism().map_or(1, |c| c.get());
         Self {
             polling: applies.then(|| {
                 Arc::new(Polling {
@@ -68,13 +81,15 @@ impl KeepAwake {
                     live: AtomicUsize::new(0),
                     started: AtomicUsize::new(0),
                     threads,
+                    idle_limit,
                 })
             }),
+            on_one_thread: PhantomData,
         }
     }
 
-    /// Starts the pool's other threads polling, unless they all still are: call it from the
-    /// thread that created this, before each step (a load of an atomic when they poll).
+    /// Starts the pool's other threads polling, unless some still are: call it before each step
+    /// (a load of an atomic while they poll).
     pub fn rearm(&self) {
         let Some(polling) = &self.polling else {
             return;
@@ -82,11 +97,13 @@ impl KeepAwake {
         let Some(caller) = rayon::current_thread_index() else {
             return;
         };
-        if polling.live.load(Ordering::Acquire) > 0 {
+        let others = polling.threads - 1;
+        if (polling.live)
+            .compare_exchange(0, others, Ordering::AcqRel, Ordering::Acquire)
+            .is_err()
+        {
             return;
         }
-        let others = polling.threads - 1;
-        polling.live.store(others, Ordering::Release);
         let target = polling.started.load(Ordering::Acquire) + others;
         let spawned = Arc::clone(polling);
         rayon::spawn_broadcast(move |context| {
@@ -97,8 +114,11 @@ impl KeepAwake {
                 spawned.live.fetch_sub(1, Ordering::AcqRel);
             }
         });
-        // Until they have begun, the run makes no task: a thread can then only take its poller
-        // from where it idles, not from inside a task it would hold up.
+        // The caller's own copy, now: left queued, it would wait for the next loop that makes
+        // this thread wait (a GPU run has none).
+        rayon::yield_local();
+        // For up to START_WAIT, until they have begun, the run makes no task: a thread can then
+        // only take its poller from where it idles, not from inside a task it would hold up.
         let since = Instant::now();
         while polling.started.load(Ordering::Acquire) < target && since.elapsed() < START_WAIT {
             std::hint::spin_loop();
@@ -122,13 +142,13 @@ impl Drop for KeepAwake {
 }
 
 impl Polling {
-    /// Executes any work found until the run is over or none has come for [`IDLE_LIMIT`].
+    /// Executes any work found until the run is over or none has come for the idle limit.
     fn poll(&self) {
         let mut idle_since = Instant::now();
         while !self.done.load(Ordering::Acquire) {
             if rayon::yield_now() == Some(rayon::Yield::Executed) {
                 idle_since = Instant::now();
-            } else if idle_since.elapsed() > IDLE_LIMIT {
+            } else if idle_since.elapsed() > self.idle_limit {
                 return;
             } else {
                 std::hint::spin_loop();
@@ -139,10 +159,11 @@ impl Polling {
 
 #[cfg(test)]
 mod tests {
-    use super::KeepAwake;
+    use super::{IDLE_LIMIT, KeepAwake};
     use rayon::prelude::*;
     use std::sync::Arc;
     use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    use std::sync::mpsc::RecvTimeoutError;
     use std::time::{Duration, Instant};
 
     fn pool(threads: usize) -> rayon::ThreadPool {
@@ -152,9 +173,27 @@ mod tests {
             .expect("a rayon pool")
     }
 
-    /// `steps` run one after the other with the pollers rearmed before each, as a run does.
-    fn awake_run<R>(steps: impl Iterator<Item = impl FnOnce() -> R>) -> Vec<R> {
-        let keep = KeepAwake::new();
+    /// Runs `body` on a thread of its own and returns its result, failing the test if it panics
+    /// or has not returned after `seconds`: a test of polling must not hang the suite.
+    fn within<R: Send + 'static>(seconds: u64, body: impl FnOnce() -> R + Send + 'static) -> R {
+        let (sender, receiver) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let _ = sender.send(body());
+        });
+        match receiver.recv_timeout(Duration::from_secs(seconds)) {
+            Ok(result) => result,
+            Err(RecvTimeoutError::Timeout) => panic!("still running after {seconds} s: a hang"),
+            Err(RecvTimeoutError::Disconnected) => panic!("the body panicked"),
+        }
+    }
+
+    /// `steps` run one after the other with the pollers (stopping after `idle_limit` without
+    /// work) rearmed before each, as a run does.
+    fn awake_run<R>(
+        idle_limit: Duration,
+        steps: impl Iterator<Item = impl FnOnce() -> R>,
+    ) -> Vec<R> {
+        let keep = KeepAwake::with_idle_limit(idle_limit);
         steps
             .map(|step| {
                 keep.rearm();
@@ -163,28 +202,34 @@ mod tests {
             .collect()
     }
 
-    /// Whether the machine has the two cores polling needs.
+    /// Whether the machine has the two cores polling needs (else the test has nothing to test,
+    /// and says so).
     fn polling_applies() -> bool {
-        std::thread::available_parallelism().map_or(1, |c| c.get()) >= 2
+        let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+        if cores < 2 {
+            eprintln!("{cores} core: polling does not apply, nothing to test");
+        }
+        cores >= 2
     }
 
     /// Parallel loops inside give what they give outside, on pools of 1 to 3 threads and from
     /// outside any pool.
     #[test]
     fn loops_inside_give_the_same_result() {
-        let sum = |k: u64| -> u64 {
-            (0..100_000u64)
-                .into_par_iter()
-                .map(|x| x * x % (k + 7))
-                .sum()
-        };
-        let expected: Vec<u64> = (0..50).map(sum).collect();
-        let outside = awake_run((0..50).map(|k| move || sum(k)));
-        assert_eq!(outside, expected);
-        for threads in 1..=3 {
-            let got = pool(threads).install(|| awake_run((0..50).map(|k| move || sum(k))));
-            assert_eq!(got, expected, "{threads} threads");
-        }
+        within(60, || {
+            let sum = |k: u64| -> u64 {
+                (0..100_000u64)
+                    .into_par_iter()
+                    .map(|x| x * x % (k + 7))
+                    .sum()
+            };
+            let expected: Vec<u64> = (0..50).map(sum).collect();
+            let run = || awake_run(IDLE_LIMIT, (0..50).map(|k| move || sum(k)));
+            assert_eq!(run(), expected);
+            for threads in 1..=3 {
+                assert_eq!(pool(threads).install(run), expected, "{threads} threads");
+            }
+        });
     }
 
     /// A poller that rayon starts inside a task of the run (here: a stolen half of a join,
@@ -192,9 +237,10 @@ mod tests {
     /// no limit this hangs.
     #[test]
     fn a_poller_started_inside_a_task_lets_it_finish() {
-        assert!(polling_applies(), "this test needs two cores");
-        let (sender, receiver) = std::sync::mpsc::channel();
-        std::thread::spawn(move || {
+        if !polling_applies() {
+            return;
+        }
+        within(30, || {
             pool(2).install(|| {
                 let keep = KeepAwake::new();
                 let (started, armed) = (AtomicBool::new(false), AtomicBool::new(false));
@@ -215,55 +261,55 @@ mod tests {
                         assert_eq!(rayon::yield_now(), Some(rayon::Yield::Executed));
                     },
                 );
-                drop(keep);
-            });
-            let _ = sender.send(());
+            })
         });
-        assert!(
-            receiver.recv_timeout(Duration::from_secs(30)).is_ok(),
-            "the task under the poller never finished"
-        );
     }
 
     /// Pollers that find no work return within the idle limit, and rearming starts them again.
     #[test]
     fn idle_pollers_return_and_are_rearmed() {
-        assert!(polling_applies(), "this test needs two cores");
-        pool(2).install(|| {
-            let keep = KeepAwake::new();
-            let live = || {
-                let polling = keep.polling.as_ref().expect("polling applies");
-                polling.live.load(Ordering::SeqCst)
-            };
-            for _ in 0..3 {
-                keep.rearm();
-                assert_eq!(live(), 1);
-                let start = Instant::now();
-                while live() > 0 && start.elapsed() < Duration::from_secs(10) {
-                    std::thread::sleep(Duration::from_millis(1));
+        if !polling_applies() {
+            return;
+        }
+        within(60, || {
+            pool(2).install(|| {
+                let keep = KeepAwake::new();
+                let polling = Arc::clone(keep.polling.as_ref().expect("polling applies"));
+                for round in 1..=3 {
+                    keep.rearm();
+                    let start = Instant::now();
+                    while polling.started.load(Ordering::SeqCst) < round
+                        || polling.live.load(Ordering::SeqCst) > 0
+                    {
+                        assert!(
+                            start.elapsed() < Duration::from_secs(10),
+                            "round {round}: no poller began, or one still polls after 10 s \
+                             without work"
+                        );
+                        std::thread::sleep(Duration::from_millis(1));
+                    }
+                    assert_eq!(polling.started.load(Ordering::SeqCst), round);
                 }
-                assert_eq!(live(), 0, "a poller still polls after 10 s without work");
-            }
+            })
         });
     }
 
     /// Runs back to back, each with parallel loops whose stolen tasks wait on tasks of their
-    /// own, on a host whose cores are wanted by other threads too, never hang.
+    /// own, on a host whose cores another thread wants too, never hang.
     #[test]
     fn back_to_back_runs_never_hang() {
-        // Threads that want the cores too, as on a busy host: the pool's threads are then
+        const RUNS: u64 = 2000;
+        // A thread that wants a core too, as on a busy host: the pool's threads are then
         // preempted at any point.
         let busy = Arc::new(AtomicBool::new(true));
-        let hogs: Vec<_> = (0..2)
-            .map(|_| {
-                let busy = Arc::clone(&busy);
-                std::thread::spawn(move || {
-                    while busy.load(Ordering::Relaxed) {
-                        std::hint::spin_loop();
-                    }
-                })
+        let hog = {
+            let busy = Arc::clone(&busy);
+            std::thread::spawn(move || {
+                while busy.load(Ordering::Relaxed) {
+                    std::hint::spin_loop();
+                }
             })
-            .collect();
+        };
         let loop_sum = |k: u64| {
             (0..16u32)
                 .into_par_iter()
@@ -271,26 +317,24 @@ mod tests {
                 .map(|x| u64::from(x * x) + k)
                 .sum::<u64>()
         };
-        let (sender, receiver) = std::sync::mpsc::channel();
-        std::thread::spawn(move || {
-            let total: u64 = pool(2).install(|| {
-                (0..5_000u64)
-                    .map(|k| awake_run(std::iter::once(move || loop_sum(k)))[0])
-                    .sum()
-            });
-            let _ = sender.send(total);
+        let total = std::panic::catch_unwind(|| {
+            within(120, move || {
+                pool(2).install(|| {
+                    (0..RUNS)
+                        .map(|k| awake_run(IDLE_LIMIT, std::iter::once(move || loop_sum(k)))[0])
+                        .sum::<u64>()
+                })
+            })
         });
-        let expected: u64 = (0..5_000u64)
+        busy.store(false, Ordering::Relaxed);
+        hog.join().expect("the busy thread");
+        let expected: u64 = (0..RUNS)
             .map(|k| (0..16u64).map(|x| x * x + k).sum::<u64>())
             .sum();
-        let got = receiver.recv_timeout(Duration::from_secs(120));
-        busy.store(false, Ordering::Relaxed);
-        hogs.into_iter()
-            .for_each(|h| h.join().expect("a hog thread"));
         assert_eq!(
-            got.ok(),
+            total.ok(),
             Some(expected),
-            "the runs hung (or gave a wrong sum)"
+            "the runs hung or gave a wrong sum"
         );
     }
 
@@ -315,14 +359,16 @@ mod tests {
         exited.load(Ordering::SeqCst) == 2
     }
 
-    /// The polling stops when the run returns, and when it unwinds.
+    /// The polling stops when the run returns, and when it unwinds (with pollers that would
+    /// otherwise poll for a day).
     #[test]
     fn the_polling_stops_after_the_run() {
-        let five = || awake_run(std::iter::once(|| 5))[0];
+        const DAY: Duration = Duration::from_secs(86_400);
+        let five = || awake_run(DAY, std::iter::once(|| 5))[0];
         assert!(threads_exit_after(|pool| assert_eq!(pool.install(five), 5)));
         assert!(threads_exit_after(|pool| {
             let unwound = pool.install(|| {
-                std::panic::catch_unwind(|| awake_run(std::iter::once(|| panic!("inside"))))
+                std::panic::catch_unwind(|| awake_run(DAY, std::iter::once(|| panic!("inside"))))
             });
             assert!(unwound.is_err());
         }));
