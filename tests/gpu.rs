@@ -350,3 +350,29 @@ fn gpu_schedules_have_only_the_parts_their_scenes_need() {
         )
     );
 }
+
+/// Inside a pool of two threads (no more than the machine's cores), a CPU run keeps the other
+/// thread polling between its loops; a GPU run does not, since its steps leave the pool idle
+/// and a polling thread would take a core from the driver (lavapipe's threads among them).
+#[test]
+fn only_cpu_runs_keep_the_pool_polling() {
+    if !adapter_present("polling") {
+        return;
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let config = || scene(&config_file("impact/base_pair.toml"), &[]);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let polls = |backend| {
+        let sim = Simulation::new(&on(config(), backend)).expect("the scene builds");
+        pool.install(|| sim.keep_awake().polls())
+    };
+    assert!(!polls(Backend::Gpu), "a GPU run keeps the pool polling");
+    assert_eq!(
+        polls(Backend::Cpu),
+        cores >= 2,
+        "a CPU run on {cores} cores, two threads"
+    );
+}

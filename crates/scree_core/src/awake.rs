@@ -68,6 +68,20 @@ impl KeepAwake {
         Self::with_idle_limit(IDLE_LIMIT)
     }
 
+    /// No polling: for a run whose steps hardly use the pool (a GPU run, whose threads would
+    /// only take cores from the driver's).
+    pub fn off() -> Self {
+        Self {
+            polling: None,
+            on_one_thread: PhantomData,
+        }
+    }
+
+    /// Whether this polls (where it applies, and not [`KeepAwake::off`]).
+    pub fn polls(&self) -> bool {
+        self.polling.is_some()
+    }
+
     /// As [`KeepAwake::new`], with pollers that stop after `idle_limit` without work.
     fn with_idle_limit(idle_limit: Duration) -> Self {
         let threads = rayon::current_num_threads();
@@ -212,6 +226,15 @@ mod tests {
         cores >= 2
     }
 
+    /// Runs `body` with polling for a pool of two threads, inside it, under a watchdog of
+    /// `seconds`, where the machine has the cores for it.
+    fn on_two_polling_threads(seconds: u64, body: impl FnOnce(&KeepAwake) + Send + 'static) {
+        if !polling_applies() {
+            return;
+        }
+        within(seconds, || pool(2).install(|| body(&KeepAwake::new())));
+    }
+
     /// Parallel loops inside give what they give outside, on pools of 1 to 3 threads and from
     /// outside any pool.
     #[test]
@@ -237,60 +260,59 @@ mod tests {
     /// no limit this hangs.
     #[test]
     fn a_poller_started_inside_a_task_lets_it_finish() {
-        if !polling_applies() {
-            return;
-        }
-        within(30, || {
-            pool(2).install(|| {
-                let keep = KeepAwake::new();
-                let (started, armed) = (AtomicBool::new(false), AtomicBool::new(false));
-                rayon::join(
-                    || {
-                        while !started.load(Ordering::SeqCst) {
-                            std::hint::spin_loop();
-                        }
-                        keep.rearm();
-                        armed.store(true, Ordering::SeqCst);
-                    },
-                    || {
-                        started.store(true, Ordering::SeqCst);
-                        while !armed.load(Ordering::SeqCst) {
-                            std::hint::spin_loop();
-                        }
-                        // This thread's next job is the poller: it runs on top of this task.
-                        assert_eq!(rayon::yield_now(), Some(rayon::Yield::Executed));
-                    },
-                );
-            })
+        on_two_polling_threads(30, |keep| {
+            let (started, armed) = (AtomicBool::new(false), AtomicBool::new(false));
+            rayon::join(
+                || {
+                    while !started.load(Ordering::SeqCst) {
+                        std::hint::spin_loop();
+                    }
+                    keep.rearm();
+                    armed.store(true, Ordering::SeqCst);
+                },
+                || {
+                    started.store(true, Ordering::SeqCst);
+                    while !armed.load(Ordering::SeqCst) {
+                        std::hint::spin_loop();
+                    }
+                    // This thread's next job is the poller: it runs on top of this task.
+                    assert_eq!(rayon::yield_now(), Some(rayon::Yield::Executed));
+                },
+            );
         });
     }
 
     /// Pollers that find no work return within the idle limit, and rearming starts them again.
     #[test]
     fn idle_pollers_return_and_are_rearmed() {
-        if !polling_applies() {
-            return;
-        }
-        within(60, || {
-            pool(2).install(|| {
-                let keep = KeepAwake::new();
-                let polling = Arc::clone(keep.polling.as_ref().expect("polling applies"));
-                for round in 1..=3 {
-                    keep.rearm();
-                    let start = Instant::now();
-                    while polling.started.load(Ordering::SeqCst) < round
-                        || polling.live.load(Ordering::SeqCst) > 0
-                    {
-                        assert!(
-                            start.elapsed() < Duration::from_secs(10),
-                            "round {round}: no poller began, or one still polls after 10 s \
+        on_two_polling_threads(60, |keep| {
+            let polling = Arc::clone(keep.polling.as_ref().expect("polling applies"));
+            for round in 1..=3 {
+                keep.rearm();
+                let start = Instant::now();
+                while polling.started.load(Ordering::SeqCst) < round
+                    || polling.live.load(Ordering::SeqCst) > 0
+                {
+                    assert!(
+                        start.elapsed() < Duration::from_secs(10),
+                        "round {round}: no poller began, or one still polls after 10 s \
                              without work"
-                        );
-                        std::thread::sleep(Duration::from_millis(1));
-                    }
-                    assert_eq!(polling.started.load(Ordering::SeqCst), round);
+                    );
+                    std::thread::sleep(Duration::from_millis(1));
                 }
-            })
+                assert_eq!(polling.started.load(Ordering::SeqCst), round);
+            }
+        });
+    }
+
+    /// Polling that is off starts nothing, in a pool where it would apply.
+    #[test]
+    fn polling_that_is_off_polls_not() {
+        on_two_polling_threads(30, |keep| {
+            assert!(keep.polls());
+            let off = KeepAwake::off();
+            assert!(!off.polls());
+            off.rearm();
         });
     }
 

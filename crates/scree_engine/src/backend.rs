@@ -28,6 +28,11 @@ impl BackendReport {
         }
     }
 
+    /// Whether the steps run on a GPU.
+    pub fn is_gpu(&self) -> bool {
+        self.adapter.is_some()
+    }
+
     /// The GPU backend on `adapter`.
     pub fn gpu(adapter: AdapterDescription) -> Self {
         Self {

@@ -253,12 +253,23 @@ impl Simulation {
     }
 
     /// Advances the simulation by `steps` time steps, with the pool's threads kept awake
-    /// between the steps' parallel loops ([`scree_core::KeepAwake`]).
+    /// between the steps' parallel loops on the CPU backend ([`Simulation::keep_awake`]).
     pub fn run(&mut self, steps: u64) {
-        let awake = scree_core::KeepAwake::new();
+        let awake = self.keep_awake();
         for _ in 0..steps {
             awake.rearm();
             self.step();
+        }
+    }
+
+    /// What keeps the pool's threads awake through a run of this simulation's steps (rearm it
+    /// before each step): polling on the CPU backend, none on the GPU's, whose steps leave the
+    /// pool idle.
+    pub fn keep_awake(&self) -> scree_core::KeepAwake {
+        if self.backend.is_gpu() {
+            scree_core::KeepAwake::off()
+        } else {
+            scree_core::KeepAwake::new()
         }
     }
 

@@ -796,8 +796,8 @@ impl<'a> DrumRun<'a> {
         let steps = self.phase_steps(phase);
         let chunk = (steps / 200).max(1);
         let omega_z = self.drum.omega_z();
-        // The pool's other threads poll for work between the steps' loops.
-        let awake = scree_core::KeepAwake::new();
+        // On the CPU, the pool's other threads poll for work between the steps' loops.
+        let awake = self.sim.keep_awake();
         while self.progress().phase_steps < steps {
             let done = self.progress().phase_steps;
             // Chunks end at the same steps whether or not the run was resumed mid-chunk, so the
