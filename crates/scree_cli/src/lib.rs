@@ -417,7 +417,26 @@ fn run(cli: Cli) -> Result<(), CliError> {
                     out_dir.display()
                 );
             }
-            match scree_engine::run_scene(&config, checkpoint.as_ref().map(|c| &c.0), &options)? {
+            let outcome =
+                scree_engine::run_scene(&config, checkpoint.as_ref().map(|c| &c.0), &options)
+                    .inspect_err(|e| {
+                        // The phase to stop after is not part of the state: say so where the run says
+                        // how to resume.
+                        if let (
+                            RunError::Interrupted {
+                                checkpoint: Some(_),
+                                ..
+                            },
+                            Some(phase),
+                        ) = (e, &options.stop_after)
+                        {
+                            tracing::warn!(
+                                "this run was to stop after the {phase} phase: resume it with \
+                             `--stop-after {phase}` as well, or it runs on past that phase"
+                            );
+                        }
+                    })?;
+            match outcome {
                 RunOutcome::Finished { summary, .. } if json => {
                     print_report(&summary, true, |_| String::new())
                 }

@@ -1,5 +1,6 @@
 //! `scree run` as a user drives it: a run stopped by SIGTERM in its sampling window and resumed
-//! writes the same metrics as an uninterrupted run; a process killed while writing a checkpoint
+//! writes the same metrics as an uninterrupted run; one told to stop after a phase says how to
+//! resume it so that it still does; a process killed while writing a checkpoint
 //! leaves the previous one readable; damaged checkpoints, physics overrides on a resumed run and
 //! an output folder that cannot be written are refused with a clear error before any step;
 //! `scree bench --from` times a saved state at another time step.
@@ -143,6 +144,35 @@ fn a_run_stopped_by_sigterm_while_sampling_resumes_to_the_same_metrics() {
         assert_eq!(Some(value), b.get(key), "`{key}` differs after the restart");
     }
     assert_eq!(a.len(), b.len());
+}
+
+/// A run told to stop after a phase and stopped by SIGTERM before it says that the resumed run
+/// needs `--stop-after` too (the phase is not part of the state); resumed with it, it stops
+/// there.
+#[test]
+fn a_stopped_run_that_was_to_stop_after_a_phase_says_how_to_resume_it() {
+    let dir = fresh_dir("stop-after");
+    let (status, log) = stop_with_sigterm_when(
+        run_args(&dir, &["--stop-after", "approach"]),
+        |line| line.contains("(spin-up, step 0 of"),
+        Duration::ZERO,
+    );
+    assert_eq!(status.code(), Some(128 + 15), "{log}");
+    assert!(
+        log.contains("stopped by SIGTERM") && log.contains("`--stop-after approach` as well"),
+        "{log}"
+    );
+    let mut resume = scree();
+    resume
+        .arg("run")
+        .arg("--resume")
+        .arg(&dir)
+        .args(["--quiet", "--stop-after", "approach"]);
+    let resumed = output(resume);
+    assert!(resumed.status.success(), "{}", stderr(&resumed));
+    let said = String::from_utf8_lossy(&resumed.stdout);
+    assert!(said.contains("stopped after the approach phase"), "{said}");
+    assert!(!dir.join("summary.json").exists());
 }
 
 #[test]
