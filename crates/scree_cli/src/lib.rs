@@ -364,6 +364,24 @@ impl CliError {
     }
 }
 
+/// Says, beside the "resume with" line of a run stopped by a signal, that the phase it was to
+/// stop after is not part of the state: the resumed run needs `--stop-after` too.
+fn warn_of_the_stop_phase(error: &RunError, stop_after: Option<&str>) {
+    if let (
+        RunError::Interrupted {
+            checkpoint: Some(_),
+            ..
+        },
+        Some(phase),
+    ) = (error, stop_after)
+    {
+        tracing::warn!(
+            "this run was to stop after the {phase} phase: resume it with `--stop-after {phase}` \
+             as well, or it runs on past that phase"
+        );
+    }
+}
+
 fn run(cli: Cli) -> Result<(), CliError> {
     let threads = cli.threads;
     match cli.command {
@@ -419,23 +437,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             }
             let outcome =
                 scree_engine::run_scene(&config, checkpoint.as_ref().map(|c| &c.0), &options)
-                    .inspect_err(|e| {
-                        // The phase to stop after is not part of the state: say so where the run says
-                        // how to resume.
-                        if let (
-                            RunError::Interrupted {
-                                checkpoint: Some(_),
-                                ..
-                            },
-                            Some(phase),
-                        ) = (e, &options.stop_after)
-                        {
-                            tracing::warn!(
-                                "this run was to stop after the {phase} phase: resume it with \
-                             `--stop-after {phase}` as well, or it runs on past that phase"
-                            );
-                        }
-                    })?;
+                    .inspect_err(|e| warn_of_the_stop_phase(e, options.stop_after.as_deref()))?;
             match outcome {
                 RunOutcome::Finished { summary, .. } if json => {
                     print_report(&summary, true, |_| String::new())
