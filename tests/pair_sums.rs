@@ -12,7 +12,8 @@
 //! round-off (1e-12 of the sum of the magnitudes); (c) each touching pair, by its geometry
 //! computed here, has a record of its own, and each pair apart reads a zero record. Both rolling models are covered: Zhou's
 //! own-spin torque (sums of normal forces) and the Hertz–Mindlin law's relative-spin torque (a
-//! rolling record per pair).
+//! rolling record per pair). A bed of 30 000 spheres takes the loops' prefetching paths, where
+//! particle data and records outgrow a core's cache.
 
 use bevy_ecs::system::RunSystemOnce;
 use scree_broadphase::NeighborList;
@@ -26,15 +27,16 @@ use scree_law_hertz_mindlin::HertzMindlinKernel;
 use scree_law_zhou_hertz_mindlin::ZhouKernel;
 use scree_tests::{FALLING_PERIODIC_BOX, config_file, scene};
 
-/// The fallen bed of 10 000 spheres with the contact table `contact` (TOML lines).
-fn fallen_bed(contact: Option<&str>) -> Simulation {
+/// The fallen bed of 10 000 spheres with the contact table `contact` (TOML lines), and the
+/// overrides `larger` (more spheres in a longer box).
+fn fallen_bed(contact: Option<&str>, larger: &[&str]) -> Simulation {
     let mut text = config_file("box/settling_10k.toml");
     if let Some(contact) = contact {
         let start = text.find("[contact]").unwrap();
         let end = start + text[start..].find("\n[time]").unwrap();
         text.replace_range(start..end, contact);
     }
-    let config = scene(&text, FALLING_PERIODIC_BOX);
+    let config = scene(&text, &[FALLING_PERIODIC_BOX, larger].concat());
     let mut sim = Simulation::new(&config).unwrap();
     sim.run(1500);
     sim
@@ -179,9 +181,14 @@ fn check_records<R: RollingResistance>(sim: &Simulation, threads: usize) {
     }
 }
 
-/// Runs the contact set on 1, 2, 3 and 8 threads on the fallen bed and checks its sums.
-fn check_sums<K: PairKernel, R: RollingResistance>(contact: Option<&str>) {
-    let mut sim = fallen_bed(contact);
+/// Runs the contact set on 1, 2, 3 and 8 threads on the fallen bed (with the overrides `larger`)
+/// and checks its sums; returns the bytes of particle data (positions and velocities) and of
+/// pair records.
+fn check_sums<K: PairKernel, R: RollingResistance>(
+    contact: Option<&str>,
+    larger: &[&str],
+) -> (usize, usize) {
+    let mut sim = fallen_bed(contact, larger);
     let history = sim.world.resource::<PairHistory<K>>().clone();
     let pairs = sim.world.resource::<NeighborList>().len();
     let (one_force, one_torque) = pair_loop::<K, R>(&mut sim, &history, 1);
@@ -217,17 +224,38 @@ fn check_sums<K: PairKernel, R: RollingResistance>(contact: Option<&str>) {
             "{differing} particles' loads differ between 1 and {threads} threads"
         );
     }
+    let particles = sim.world.resource::<Particles>();
+    (
+        3 * std::mem::size_of_val(&particles.position[..]),
+        touching * std::mem::size_of::<PairLoad>(),
+    )
 }
 
 #[test]
 fn pair_sums_with_own_spin_rolling() {
-    check_sums::<ZhouKernel, OwnSpinCap>(None);
+    check_sums::<ZhouKernel, OwnSpinCap>(None, &[]);
+}
+
+/// Where the particle data and the pair records outgrow a core's cache (over 2 MiB each), the
+/// pair loop and the gather prefetch what they read scattered: 30 000 spheres, three times the
+/// bed along z, take 2.9 MB of positions and velocities and some 4 MB of records.
+#[test]
+fn pair_sums_where_the_particles_outgrow_the_cache() {
+    let larger = ["scene.particles=30000", "scene.size=[0.066, 0.120, 0.198]"];
+    let (particle_bytes, record_bytes) = check_sums::<ZhouKernel, OwnSpinCap>(None, &larger);
+    assert!(
+        particle_bytes > 2 << 20 && record_bytes > 2 << 20,
+        "{particle_bytes} B of particle data and {record_bytes} B of records: not over 2 MiB"
+    );
 }
 
 #[test]
 fn pair_sums_with_relative_spin_rolling() {
-    check_sums::<HertzMindlinKernel, RelativeSpin>(Some(
-        "[contact]\nmodel = \"hertz_mindlin\"\nyoung_modulus = 1.0e7\npoisson_ratio = 0.5\n\
+    check_sums::<HertzMindlinKernel, RelativeSpin>(
+        Some(
+            "[contact]\nmodel = \"hertz_mindlin\"\nyoung_modulus = 1.0e7\npoisson_ratio = 0.5\n\
          restitution = 0.9\nsliding_friction = 0.5\nrolling_friction = 0.004\n",
-    ));
+        ),
+        &[],
+    );
 }

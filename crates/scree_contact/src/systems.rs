@@ -253,6 +253,9 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
     let task = items_per_task(n, PARALLEL_PAIRS, PAIRS_PER_TASK);
     // Optional outputs split into the same tasks as the forces (absent ones as `None`).
     let tasks = n.div_ceil(task);
+    // Particle j of a pair lies up to a slab of cells away in the storage: where the particle
+    // data (positions and velocities) outgrow a core's cache, the loop prefetches it.
+    let far = 3 * std::mem::size_of_val(&p.position[..]) > PREFETCH_ABOVE_BYTES;
     load.par_chunks_mut(task)
         .zip(record.par_chunks_mut(task))
         .zip(history.history.par_chunks_mut(task))
@@ -280,7 +283,21 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
                 let block = start..(start + PAIR_BLOCK).min(record.len());
                 let (mut nt, block_packed) = (0, packed);
                 for (b, local) in block.enumerate() {
-                    let touches = touches(p, l, first + local);
+                    let k = first + local;
+                    // Where the particles outgrow the cache, ask for particle j's position
+                    // some pairs ahead, and for a touching pair's j velocities now: they then
+                    // arrive before the touches test and the evaluation at the block's end
+                    // read them (particle i's are read in order, which the processor foresees
+                    // by itself). A pair apart asks for slot 0 instead, without a branch.
+                    if far && let Some(&j) = l.j.get(k + PAIR_PREFETCH) {
+                        prefetch(&p.position[j as usize]);
+                    }
+                    let touches = touches(p, l, k);
+                    if far {
+                        let j = [0, l.j[k] as usize][usize::from(touches)];
+                        prefetch(&p.velocity[j]);
+                        prefetch(&p.angular_velocity[j]);
+                    }
                     out.keep_history_if(local, touches);
                     record[local] = [zero_record, (first + packed) as u32][usize::from(touches)];
                     touching[nt] = b as u16;
@@ -552,17 +569,26 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
                 let as_j = l.as_j_start[s] as usize..l.as_j_start[s + 1] as usize;
                 // The records read as j are scattered over the pair list: where they outgrow
                 // the cache, ask for those of some particles ahead now, so that they arrive
-                // while these are summed.
+                // while these are summed; their record indices (scattered too) are asked for
+                // twice as far ahead, and the own rows' records (in order, but written a full
+                // pair loop ago) as far ahead as the others.
                 if far {
-                    let ahead = l
-                        .as_j_pairs
-                        .get(as_j.start + GATHER_PREFETCH..as_j.end + GATHER_PREFETCH);
-                    for &k in ahead.unwrap_or(&[]) {
+                    let ahead =
+                        |d: usize| (l.as_j_pairs.get(as_j.start + d..as_j.end + d)).unwrap_or(&[]);
+                    for &k in ahead(2 * GATHER_PREFETCH) {
+                        prefetch(&record[k as usize]);
+                    }
+                    for &k in ahead(GATHER_PREFETCH) {
                         let r = record[k as usize] as usize;
                         prefetch(&pl[r]);
                         if R::PAIR_TORQUE {
                             prefetch(&pr[r]);
                         }
+                    }
+                    let own_ahead =
+                        record.get(own.start + GATHER_PREFETCH..own.end + GATHER_PREFETCH);
+                    for &r in own_ahead.unwrap_or(&[]) {
+                        prefetch(&pl[r as usize]);
                     }
                 }
                 let other = &l.as_j_pairs[as_j];
@@ -620,10 +646,16 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
 /// (some eight particles ahead: a particle is j in about two pairs).
 const GATHER_PREFETCH: usize = 16;
 
-/// The gather prefetches only when the pair records take more than this, bytes (a core's L2
-/// cache or two): below it they are still in cache from the pair loop (the base drum's 1.4 MB
-/// are), and the prefetches cost more than they save (the contact set 0.975× as fast on the base
-/// drum, against 1.20× on the 1 mm drum's 48 MB; `docs/performance.md`).
+/// How many candidate pairs ahead the pair loop prefetches the position of particle j (some
+/// four particles ahead: a particle has about four candidates as i).
+const PAIR_PREFETCH: usize = 16;
+
+/// The pair loop and the gather prefetch what they read scattered only when it takes more than
+/// this, bytes (a core's L2 cache or two): the particle data (positions and velocities) for the
+/// pair loop, the pair records for the gather. Below it they stay in cache (the base drum's
+/// particles take 0.66 MB, its records 1.4 MB), and the prefetches cost more than they save (the
+/// gather's: the contact set 0.975× as fast on the base drum, against 1.20× on the 1 mm drum's
+/// 48 MB of records; `docs/performance.md`).
 const PREFETCH_ABOVE_BYTES: usize = 2 << 20;
 
 /// Asks the processor to bring `value`'s cache line in for a read (a hint; nothing on targets
