@@ -643,8 +643,9 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
 }
 
 /// How many entries of the as-j pair list ahead [`gather_pair_loads`] prefetches their records
-/// (some eight particles ahead: a particle is j in about two pairs).
-const GATHER_PREFETCH: usize = 16;
+/// (some sixteen particles ahead: a particle is j in about two pairs; 32 entries gave the contact
+/// set 0.96× the time of 16 on the 1 mm drum, 64 no less, `docs/performance.md`).
+const GATHER_PREFETCH: usize = 32;
 
 /// How many candidate pairs ahead the pair loop prefetches the position of particle j (some
 /// four particles ahead: a particle has about four candidates as i).
