@@ -5,6 +5,8 @@ use glam::DVec2;
 use scree_core::{PI, Particles, Real};
 use serde::{Deserialize, Serialize};
 
+use crate::stat::median;
+
 /// How a particle's count, volume and momentum spread over the cells of a [`FieldGrid`].
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(tag = "kernel", rename_all = "snake_case")]
@@ -476,18 +478,4 @@ impl FieldGrid {
         }
         out
     }
-}
-
-fn median(values: impl Iterator<Item = Real>) -> Option<Real> {
-    let mut v: Vec<Real> = values.filter(|x| x.is_finite()).collect();
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(Real::total_cmp);
-    let m = v.len() / 2;
-    Some(if v.len() % 2 == 1 {
-        v[m]
-    } else {
-        0.5 * (v[m - 1] + v[m])
-    })
 }

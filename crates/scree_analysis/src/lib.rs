@@ -61,5 +61,5 @@ pub use reader::{
     Axis, DumpReader, FrameAxes, FrameSource, dump_steps, read_particles_vtp, vtp_step,
 };
 pub use snapshot::write_particles_vtp;
-pub use stat::Stat;
+pub use stat::{Stat, median};
 pub use surface::{DEFAULT_SURFACE_THRESHOLD, FreeSurface, SurfaceFit, fit_surface};

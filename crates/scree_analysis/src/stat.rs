@@ -27,6 +27,22 @@ impl Stat {
     }
 }
 
+/// The median of the finite `values` (the mean of the middle two for an even count), in their
+/// unit; `None` without any.
+pub fn median(values: impl IntoIterator<Item = Real>) -> Option<Real> {
+    let mut v: Vec<Real> = values.into_iter().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(Real::total_cmp);
+    let m = v.len() / 2;
+    Some(if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -37,5 +53,13 @@ mod tests {
         assert_eq!((s.mean, s.sd), (2.0, Some(1.0)));
         assert_eq!(Stat::of([4.0]).unwrap().sd, None);
         assert_eq!(Stat::of([Real::NAN]), None);
+    }
+
+    #[test]
+    fn the_median_is_the_middle_value_or_the_mean_of_the_middle_two() {
+        assert_eq!(median([3.0, 1.0, 2.0]), Some(2.0));
+        assert_eq!(median([4.0, 1.0, 3.0, 2.0]), Some(2.5));
+        assert_eq!(median([Real::NAN, 5.0]), Some(5.0));
+        assert_eq!(median([]), None);
     }
 }

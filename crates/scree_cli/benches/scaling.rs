@@ -7,25 +7,55 @@
 //!     out/state-d210/checkpoint out/state-d1mm/checkpoint
 //! ```
 //!
-//! Paths are relative to the repository root. Writes `scaling.csv` (one row per state and thread count: particles, steps, particle-steps
-//! per second, ns per particle-step, the per-set seconds, candidate and touching pairs, the
-//! resident memory after the timed steps) and `scaling.png` (ns per particle-step against the
-//! particle count, one line per thread count) to the `--out` folder. Each state is timed at the
-//! time step it was made with, and `--steps` is scaled down for large states so that every
-//! case takes about the same wall time (at least 100 steps).
+//! Paths are relative to the repository root. Writes `scaling.csv` (one row per timing: state,
+//! round, particles, steps, particle-steps per second, ns per particle-step, the per-set seconds,
+//! candidate and touching pairs, the resident memory after the timed steps, the ratio to the
+//! reference) and `scaling.png` (the median ns per particle-step against the particle count, one
+//! line per thread count) to the `--out` folder. Each state is timed at the time step it was made
+//! with, and `--steps` is scaled down for large states so that every case takes about the same
+//! wall time (at least 100 steps).
+//!
+//! On a shared machine a state's cost drifts by tens of per cent within minutes, so a ratio of
+//! two costs taken minutes apart says little. `--rounds R` repeats the whole set R times, in
+//! reverse order every other round, and `--reference STATE` times that state before the first
+//! state of each round and again after every state, so that each state's cost is divided by the
+//! mean of the reference's two timings around it. The medians of these ratios over the rounds,
+//! with their ranges, are printed and written to `ratios.csv`:
+//!
+//! ```sh
+//! cargo bench -p scree_cli --bench scaling -- --rounds 8 --out out/ratio \
+//!     --reference out/base-state-adaptive/checkpoint out/state-d1mm/checkpoint
+//! ```
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
-use scree_analysis::{FONT, PlotResult, render_atomic};
+use scree_analysis::{FONT, PlotResult, median, render_atomic};
 use scree_cli::bench::{self, BenchReport};
 use scree_core::format_number;
 
-/// One state at one thread count.
+/// One timing of one state at one thread count.
 struct Row {
     state: String,
+    /// Round of the timing, from 0.
+    round: usize,
     report: BenchReport,
+    /// Cost per particle-step over the mean of the reference's two timings around it
+    /// (dimensionless); `None` for the reference itself and without one.
+    ratio: Option<f64>,
+}
+
+/// Wall-clock ns per particle-step of a timing.
+fn cost(report: &BenchReport) -> f64 {
+    1e9 / report.particle_steps_per_s
+}
+
+/// The median and range of `values` (not empty).
+fn median_and_range(values: Vec<f64>) -> (f64, f64, f64) {
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    (median(values).unwrap_or(f64::NAN), lo, hi)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -36,9 +66,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         vec![1, 2],
         Vec::<String>::new(),
     );
+    let (mut rounds, mut reference) = (1_usize, None::<String>);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--steps" => steps = args.next().ok_or("--steps N")?.parse()?,
+            "--rounds" => rounds = args.next().ok_or("--rounds R")?.parse::<usize>()?.max(1),
+            "--reference" => reference = Some(args.next().ok_or("--reference STATE")?),
             "--out" => out = from_root(&args.next().ok_or("--out DIR")?),
             "--threads" => {
                 threads = args
@@ -57,32 +90,139 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     std::fs::create_dir_all(&out)?;
+    let mut cases = Vec::new();
+    for name in reference.iter().chain(&states) {
+        cases.push((name.clone(), Case::load(name, steps)?));
+    }
+    let case = |name: &str| &cases.iter().find(|c| c.0 == name).expect("loaded").1;
     let mut rows = Vec::new();
-    for name in &states {
-        let (checkpoint, _) = scree_engine::read_checkpoint(&from_root(name))?;
-        let config = scree_engine::checkpoint_config(&checkpoint, &[], &[], "a benchmark")?;
-        // Twenty steps first, for the particle count (and to touch the memory once).
-        let particles = bench::run(&config, Some(&checkpoint), 20)?.particles as u64;
-        // About 1e8 particle-steps per case (enough rebuilds in the largest), within
-        // [100, steps].
-        let n = (100_000_000 / particles.max(1)).clamp(100, steps);
+    for round in 0..rounds {
+        let order: Vec<&String> = if round % 2 == 0 {
+            states.iter().collect()
+        } else {
+            states.iter().rev().collect()
+        };
         for &t in &threads {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
-            let report = pool.install(|| bench::run(&config, Some(&checkpoint), n))?;
-            eprintln!(
-                "{name} ({} particles), {t} threads: {:.3e} particle-steps/s",
-                report.particles, report.particle_steps_per_s
-            );
-            rows.push(Row {
-                state: name.clone(),
-                report,
-            });
+            let time = |name: &str| -> Result<Row, Box<dyn std::error::Error>> {
+                let report = case(name).time(t)?;
+                eprintln!(
+                    "round {round}: {name} ({} particles), {t} threads: {:.1} ns per particle-step",
+                    report.particles,
+                    cost(&report)
+                );
+                Ok(Row {
+                    state: name.to_owned(),
+                    round,
+                    report,
+                    ratio: None,
+                })
+            };
+            let mut before = reference.as_deref().map(time).transpose()?;
+            for name in &order {
+                let mut row = time(name)?;
+                let after = reference.as_deref().map(time).transpose()?;
+                if let (Some(b), Some(a)) = (&before, &after) {
+                    row.ratio =
+                        Some(cost(&row.report) / (0.5 * (cost(&b.report) + cost(&a.report))));
+                }
+                rows.extend(before.take());
+                rows.push(row);
+                before = after;
+            }
+            rows.extend(before);
         }
     }
     write_csv(&out.join("scaling.csv"), &rows)?;
-    render_atomic(&out.join("scaling.png"), |p| draw(p, &rows, &threads))?;
-    eprintln!("written: {}/scaling.csv, scaling.png", out.display());
+    let medians = summarise(&rows, reference.iter().chain(&states), &threads);
+    write_ratios(&out.join("ratios.csv"), &medians)?;
+    render_atomic(&out.join("scaling.png"), |p| draw(p, &medians, &threads))?;
+    eprintln!(
+        "written: {}/scaling.csv, ratios.csv, scaling.png",
+        out.display()
+    );
     Ok(())
+}
+
+/// A saved state to time: its checkpoint's path and config, and how many steps a timing takes.
+struct Case {
+    path: PathBuf,
+    config: scree_config::SceneConfig,
+    steps: u64,
+}
+
+impl Case {
+    /// Reads the checkpoint `name` and runs twenty steps from it, for the particle count (and
+    /// to touch the memory once): about 1e8 particle-steps per timing (enough rebuilds in the
+    /// largest), within [100, `steps`].
+    fn load(name: &str, steps: u64) -> Result<Case, Box<dyn std::error::Error>> {
+        let path = from_root(name);
+        let (checkpoint, _) = scree_engine::read_checkpoint(&path)?;
+        let config = scree_engine::checkpoint_config(&checkpoint, &[], &[], "a benchmark")?;
+        let particles = bench::run(&config, Some(&checkpoint), 20)?.particles as u64;
+        let steps = (100_000_000 / particles.max(1)).clamp(100, steps);
+        Ok(Case {
+            path,
+            config,
+            steps,
+        })
+    }
+
+    /// Times the state on `threads` threads (the checkpoint read afresh, so that the resident
+    /// memory is this state's alone).
+    fn time(&self, threads: usize) -> Result<BenchReport, Box<dyn std::error::Error>> {
+        let (checkpoint, _) = scree_engine::read_checkpoint(&self.path)?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()?;
+        Ok(pool.install(|| bench::run(&self.config, Some(&checkpoint), self.steps))?)
+    }
+}
+
+/// One state at one thread count over the rounds.
+struct Median {
+    state: String,
+    threads: usize,
+    particles: usize,
+    timings: usize,
+    /// Median, lowest and highest ns per particle-step.
+    cost: (f64, f64, f64),
+    /// Median, lowest and highest ratio to the reference (`None` without one).
+    ratio: Option<(f64, f64, f64)>,
+}
+
+/// The medians of every state (in `states` order) and thread count, printed as they are made.
+fn summarise<'a>(
+    rows: &[Row],
+    states: impl Iterator<Item = &'a String>,
+    threads: &[usize],
+) -> Vec<Median> {
+    let mut out = Vec::new();
+    for state in states {
+        for &t in threads {
+            let of: Vec<&Row> = (rows.iter())
+                .filter(|r| &r.state == state && r.report.threads == t)
+                .collect();
+            let ratios: Vec<f64> = of.iter().filter_map(|r| r.ratio).collect();
+            let m = Median {
+                state: state.clone(),
+                threads: t,
+                particles: of[0].report.particles,
+                timings: of.len(),
+                cost: median_and_range(of.iter().map(|r| cost(&r.report)).collect()),
+                ratio: (!ratios.is_empty()).then(|| median_and_range(ratios)),
+            };
+            let (c, lo, hi) = m.cost;
+            let ratio = m.ratio.map_or(String::new(), |(r, rlo, rhi)| {
+                format!("; {r:.3} of the reference ({rlo:.3}-{rhi:.3})")
+            });
+            eprintln!(
+                "{state}, {t} threads, {} timings: {c:.1} ns per particle-step ({lo:.1}-{hi:.1}){ratio}",
+                m.timings
+            );
+            out.push(m);
+        }
+    }
+    out
 }
 
 /// `path` relative to the repository root (cargo runs benches in the crate's folder).
@@ -93,15 +233,17 @@ fn from_root(path: &str) -> PathBuf {
 
 fn write_csv(path: &Path, rows: &[Row]) -> std::io::Result<()> {
     let mut s = String::from(
-        "state,particles,threads,steps,particle_steps_per_s,ns_per_particle_step,broadphase_s,\
-         contact_s,wall_s,integrate_s,sample_s,candidate_pairs,touching_pairs,rebuilds,\
-         resident_memory_bytes\n",
+        "state,round,particles,threads,steps,particle_steps_per_s,ns_per_particle_step,\
+         broadphase_s,contact_s,wall_s,integrate_s,sample_s,candidate_pairs,touching_pairs,\
+         rebuilds,resident_memory_bytes,ratio_to_reference\n",
     );
-    for Row { state, report: r } in rows {
+    for row in rows {
+        let (state, r) = (&row.state, &row.report);
         let t = r.seconds_per_set.unwrap_or_default();
         let _ = writeln!(
             s,
-            "{state},{},{},{},{:.6e},{:.3},{:.4},{:.4},{:.4},{:.4},{:.4},{},{},{},{}",
+            "{state},{},{},{},{},{:.6e},{:.3},{:.4},{:.4},{:.4},{:.4},{:.4},{},{},{},{},{}",
+            row.round,
             r.particles,
             r.threads,
             r.steps,
@@ -117,16 +259,36 @@ fn write_csv(path: &Path, rows: &[Row]) -> std::io::Result<()> {
             r.rebuilds,
             r.resident_memory_bytes
                 .map_or(String::new(), |b| b.to_string()),
+            row.ratio.map_or(String::new(), |q| format!("{q:.4}")),
         );
     }
     scree_core::write_atomic(path, s.as_bytes())
 }
 
-fn draw(path: &Path, rows: &[Row], threads: &[usize]) -> PlotResult {
+fn write_ratios(path: &Path, medians: &[Median]) -> std::io::Result<()> {
+    let mut s = String::from(
+        "state,particles,threads,timings,median_ns_per_particle_step,min_ns,max_ns,\
+         median_ratio_to_reference,min_ratio,max_ratio\n",
+    );
+    for m in medians {
+        let (c, lo, hi) = m.cost;
+        let ratio = m.ratio.map_or(",,".into(), |(r, rlo, rhi)| {
+            format!("{r:.4},{rlo:.4},{rhi:.4}")
+        });
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{c:.3},{lo:.3},{hi:.3},{ratio}",
+            m.state, m.particles, m.threads, m.timings
+        );
+    }
+    scree_core::write_atomic(path, s.as_bytes())
+}
+
+fn draw(path: &Path, rows: &[Median], threads: &[usize]) -> PlotResult {
     let root = BitMapBackend::new(path, (800, 550)).into_drawing_area();
     root.fill(&WHITE)?;
-    let cost = |r: &Row| 1e9 / r.report.particle_steps_per_s;
-    let n = |r: &Row| r.report.particles as f64;
+    let cost = |r: &Median| r.cost.0;
+    let n = |r: &Median| r.particles as f64;
     let (nlo, nhi) = rows.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), r| {
         (lo.min(n(r)), hi.max(n(r)))
     });
@@ -151,7 +313,7 @@ fn draw(path: &Path, rows: &[Row], threads: &[usize]) -> PlotResult {
         let colour = Palette99::pick(k).to_rgba();
         let mut points: Vec<(f64, f64)> = rows
             .iter()
-            .filter(|r| r.report.threads == t)
+            .filter(|r| r.threads == t)
             .map(|r| (n(r), cost(r)))
             .collect();
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
