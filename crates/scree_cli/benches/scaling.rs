@@ -1,5 +1,7 @@
 //! Cost per particle-step against the particle count: each saved state stepped on 1 and 2
-//! threads (or `--threads`), one after the other in one process, with the resident memory.
+//! threads (or `--threads`), one after the other, each timing a `scree bench --from STATE
+//! --json` process of its own, with its resident memory (that state's alone, whatever ran
+//! before it).
 //!
 //! ```sh
 //! cargo bench -p scree_cli --bench scaling -- --steps 2000 --out docs/results/scaling \
@@ -32,7 +34,7 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 use scree_analysis::{FONT, PlotResult, median, render_atomic};
-use scree_cli::bench::{self, BenchReport};
+use scree_cli::bench::BenchReport;
 use scree_core::format_number;
 
 /// One timing of one state at one thread count.
@@ -143,38 +145,48 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-/// A saved state to time: its checkpoint's path and config, and how many steps a timing takes.
+/// A saved state to time: its checkpoint's path, and how many steps a timing takes.
 struct Case {
     path: PathBuf,
-    config: scree_config::SceneConfig,
     steps: u64,
 }
 
 impl Case {
-    /// Reads the checkpoint `name` and runs twenty steps from it, for the particle count (and
-    /// to touch the memory once): about 1e8 particle-steps per timing (enough rebuilds in the
-    /// largest), within [100, `steps`].
+    /// The checkpoint `name`, timed for twenty steps first for its particle count: about 1e8
+    /// particle-steps per timing (enough rebuilds in the largest), within [100, `steps`].
     fn load(name: &str, steps: u64) -> Result<Case, Box<dyn std::error::Error>> {
-        let path = from_root(name);
-        let (checkpoint, _) = scree_engine::read_checkpoint(&path)?;
-        let config = scree_engine::checkpoint_config(&checkpoint, &[], &[], "a benchmark")?;
-        let particles = bench::run(&config, Some(&checkpoint), 20)?.particles as u64;
-        let steps = (100_000_000 / particles.max(1)).clamp(100, steps);
-        Ok(Case {
-            path,
-            config,
-            steps,
-        })
+        let mut case = Case {
+            path: from_root(name),
+            steps: 20,
+        };
+        let particles = case.time(1)?.particles as u64;
+        case.steps = (100_000_000 / particles.max(1)).clamp(100, steps);
+        Ok(case)
     }
 
-    /// Times the state on `threads` threads (the checkpoint read afresh, so that the resident
-    /// memory is this state's alone).
+    /// Times the state on `threads` threads in a `scree bench` process of its own.
     fn time(&self, threads: usize) -> Result<BenchReport, Box<dyn std::error::Error>> {
-        let (checkpoint, _) = scree_engine::read_checkpoint(&self.path)?;
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()?;
-        Ok(pool.install(|| bench::run(&self.config, Some(&checkpoint), self.steps))?)
+        let run = std::process::Command::new(env!("CARGO_BIN_EXE_scree"))
+            .args([
+                "--threads",
+                &threads.to_string(),
+                "bench",
+                "--json",
+                "--steps",
+            ])
+            .arg(self.steps.to_string())
+            .arg("--from")
+            .arg(&self.path)
+            .output()?;
+        if !run.status.success() {
+            return Err(format!(
+                "scree bench --from {}: {}",
+                self.path.display(),
+                String::from_utf8_lossy(&run.stderr)
+            )
+            .into());
+        }
+        Ok(serde_json::from_slice(&run.stdout)?)
     }
 }
 

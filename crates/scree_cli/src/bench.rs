@@ -9,10 +9,10 @@ use scree_config::SceneConfig;
 use scree_contact::{PairLoads, WallNeighbors};
 use scree_core::{Real, SimClock, StepSystems};
 use scree_engine::{RunError, Simulation, time_step};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Seconds spent per set during the timed steps.
-#[derive(Debug, Clone, Copy, Default, Serialize)]
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
 pub struct SetSeconds {
     /// Neighbour search, s.
     pub broadphase: f64,
@@ -26,8 +26,8 @@ pub struct SetSeconds {
     pub sample: f64,
 }
 
-/// What `scree bench` reports.
-#[derive(Debug, Clone, Serialize)]
+/// What `scree bench` reports (its `--json` output).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct BenchReport {
     /// Particles simulated.
     pub particles: usize,
