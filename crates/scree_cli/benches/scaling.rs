@@ -18,10 +18,11 @@
 //! wall time (at least 100 steps).
 //!
 //! On a shared machine a state's cost drifts by tens of per cent within minutes, so a ratio of
-//! two costs taken minutes apart says little. `--rounds R` repeats the whole set R times, in
-//! reverse order every other round, and `--reference STATE` times that state before the first
-//! state of each round and again after every state, so that each state's cost is divided by the
-//! mean of the reference's two timings around it. The medians of these ratios over the rounds,
+//! two costs taken minutes apart says little. `--rounds R` repeats the whole set R times, the
+//! states and the thread counts in reverse order every other round, and `--reference STATE`
+//! times that state before the first state of each round and thread count and again after every
+//! state, so that each state's cost is divided by the mean of the reference's two timings around
+//! it. The medians of these ratios over the rounds,
 //! with their ranges, are printed and written to `ratios.csv`:
 //!
 //! ```sh
@@ -39,9 +40,13 @@ use scree_core::format_number;
 
 /// One timing of one state at one thread count.
 struct Row {
+    /// The state's checkpoint, as given.
     state: String,
     /// Round of the timing, from 0.
     round: usize,
+    /// Worker threads asked for.
+    threads: usize,
+    /// What `scree bench` reported.
     report: BenchReport,
     /// Cost per particle-step over the mean of the reference's two timings around it
     /// (dimensionless); `None` for the reference itself and without one.
@@ -53,11 +58,12 @@ fn cost(report: &BenchReport) -> f64 {
     1e9 / report.particle_steps_per_s
 }
 
-/// The median and range of `values` (not empty).
-fn median_and_range(values: Vec<f64>) -> (f64, f64, f64) {
-    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    (median(values).unwrap_or(f64::NAN), lo, hi)
+/// The median, lowest and highest of the finite `values`; `None` without any.
+fn median_and_range(values: Vec<f64>) -> Option<(f64, f64, f64)> {
+    let finite: Vec<f64> = values.into_iter().filter(|v| v.is_finite()).collect();
+    let lo = finite.iter().copied().reduce(f64::min)?;
+    let hi = finite.iter().copied().reduce(f64::max)?;
+    Some((median(finite)?, lo, hi))
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -86,6 +92,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             _ => states.push(a),
         }
     }
+    if threads.contains(&0) {
+        return Err("--threads: give thread counts of at least 1, such as 1,2".into());
+    }
+    // Each state and thread count once, in the order given; the reference is not a state.
+    let mut seen = Vec::new();
+    threads.retain(|t| {
+        !seen.contains(t) && {
+            seen.push(*t);
+            true
+        }
+    });
+    let mut seen: Vec<String> = reference.iter().cloned().collect();
+    states.retain(|s| {
+        !seen.contains(s) && {
+            seen.push(s.clone());
+            true
+        }
+    });
     if states.is_empty() {
         return Err(
             "give the checkpoints to time (see the doc comment of benches/scaling.rs)".into(),
@@ -98,13 +122,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let case = |name: &str| &cases.iter().find(|c| c.0 == name).expect("loaded").1;
     let mut rows = Vec::new();
+    let summary = reference.iter().chain(&states);
     for round in 0..rounds {
-        let order: Vec<&String> = if round % 2 == 0 {
-            states.iter().collect()
-        } else {
-            states.iter().rev().collect()
-        };
-        for &t in &threads {
+        let (mut order, mut thread_order): (Vec<&String>, Vec<usize>) =
+            (states.iter().collect(), threads.clone());
+        if round % 2 == 1 {
+            order.reverse();
+            thread_order.reverse();
+        }
+        for t in thread_order {
             let time = |name: &str| -> Result<Row, Box<dyn std::error::Error>> {
                 let report = case(name).time(t)?;
                 eprintln!(
@@ -115,6 +141,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 Ok(Row {
                     state: name.to_owned(),
                     round,
+                    threads: t,
                     report,
                     ratio: None,
                 })
@@ -133,9 +160,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             rows.extend(before);
         }
+        // After every round, so that a failed timing loses no earlier round.
+        write_csv(&out.join("scaling.csv"), &rows)?;
     }
-    write_csv(&out.join("scaling.csv"), &rows)?;
-    let medians = summarise(&rows, reference.iter().chain(&states), &threads);
+    let medians = summarise(&rows, summary, &threads);
     write_ratios(&out.join("ratios.csv"), &medians)?;
     render_atomic(&out.join("scaling.png"), |p| draw(p, &medians, &threads))?;
     eprintln!(
@@ -192,9 +220,13 @@ impl Case {
 
 /// One state at one thread count over the rounds.
 struct Median {
+    /// The state's checkpoint, as given.
     state: String,
+    /// Worker threads asked for.
     threads: usize,
+    /// Particles of the state.
     particles: usize,
+    /// Timings of the state at this thread count.
     timings: usize,
     /// Median, lowest and highest ns per particle-step.
     cost: (f64, f64, f64),
@@ -211,17 +243,21 @@ fn summarise<'a>(
     let mut out = Vec::new();
     for state in states {
         for &t in threads {
-            let of: Vec<&Row> = (rows.iter())
-                .filter(|r| &r.state == state && r.report.threads == t)
+            let of: Vec<&Row> = rows
+                .iter()
+                .filter(|r| &r.state == state && r.threads == t)
                 .collect();
-            let ratios: Vec<f64> = of.iter().filter_map(|r| r.ratio).collect();
+            let costs = median_and_range(of.iter().map(|r| cost(&r.report)).collect());
+            let (Some(first), Some(costs)) = (of.first(), costs) else {
+                continue;
+            };
             let m = Median {
                 state: state.clone(),
                 threads: t,
-                particles: of[0].report.particles,
+                particles: first.report.particles,
                 timings: of.len(),
-                cost: median_and_range(of.iter().map(|r| cost(&r.report)).collect()),
-                ratio: (!ratios.is_empty()).then(|| median_and_range(ratios)),
+                cost: costs,
+                ratio: median_and_range(of.iter().filter_map(|r| r.ratio).collect()),
             };
             let (c, lo, hi) = m.cost;
             let ratio = m.ratio.map_or(String::new(), |(r, rlo, rhi)| {
@@ -243,6 +279,7 @@ fn from_root(path: &str) -> PathBuf {
     root.join(path)
 }
 
+/// Writes `scaling.csv`: one row per timing.
 fn write_csv(path: &Path, rows: &[Row]) -> std::io::Result<()> {
     let mut s = String::from(
         "state,round,particles,threads,steps,particle_steps_per_s,ns_per_particle_step,\
@@ -277,6 +314,7 @@ fn write_csv(path: &Path, rows: &[Row]) -> std::io::Result<()> {
     scree_core::write_atomic(path, s.as_bytes())
 }
 
+/// Writes `ratios.csv`: per state and thread count, the median cost and ratio with their ranges.
 fn write_ratios(path: &Path, medians: &[Median]) -> std::io::Result<()> {
     let mut s = String::from(
         "state,particles,threads,timings,median_ns_per_particle_step,min_ns,max_ns,\
@@ -296,15 +334,17 @@ fn write_ratios(path: &Path, medians: &[Median]) -> std::io::Result<()> {
     scree_core::write_atomic(path, s.as_bytes())
 }
 
+/// Draws `scaling.png`: the median cost per particle-step against the particle count, one line
+/// per thread count.
 fn draw(path: &Path, rows: &[Median], threads: &[usize]) -> PlotResult {
     let root = BitMapBackend::new(path, (800, 550)).into_drawing_area();
     root.fill(&WHITE)?;
-    let cost = |r: &Median| r.cost.0;
+    let median_cost = |r: &Median| r.cost.0;
     let n = |r: &Median| r.particles as f64;
     let (nlo, nhi) = rows.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), r| {
         (lo.min(n(r)), hi.max(n(r)))
     });
-    let chi = rows.iter().map(cost).fold(0.0, f64::max);
+    let chi = rows.iter().map(median_cost).fold(0.0, f64::max);
     let mut chart = ChartBuilder::on(&root)
         .caption(
             "cost per particle-step against the particle count",
@@ -326,7 +366,7 @@ fn draw(path: &Path, rows: &[Median], threads: &[usize]) -> PlotResult {
         let mut points: Vec<(f64, f64)> = rows
             .iter()
             .filter(|r| r.threads == t)
-            .map(|r| (n(r), cost(r)))
+            .map(|r| (n(r), median_cost(r)))
             .collect();
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
         chart
