@@ -22,8 +22,8 @@
 //! states and the thread counts in reverse order every other round, and `--reference STATE`
 //! times that state before the first state of each round and thread count and again after every
 //! state, so that each state's cost is divided by the mean of the reference's two timings around
-//! it. The medians of these ratios over the rounds,
-//! with their ranges, are printed and written to `ratios.csv`:
+//! it. The medians of these ratios over the rounds, with their ranges, are printed and written
+//! to `ratios.csv`:
 //!
 //! ```sh
 //! cargo bench -p scree_cli --bench scaling -- --rounds 8 --out out/ratio \
@@ -96,60 +96,49 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         return Err("--threads: give thread counts of at least 1, such as 1,2".into());
     }
     // Each state and thread count once, in the order given; the reference is not a state.
-    let mut seen = Vec::new();
-    threads.retain(|t| {
-        !seen.contains(t) && {
-            seen.push(*t);
-            true
-        }
-    });
-    let mut seen: Vec<String> = reference.iter().cloned().collect();
-    states.retain(|s| {
-        !seen.contains(s) && {
-            seen.push(s.clone());
-            true
-        }
-    });
+    keep_first(&mut threads, Vec::new());
+    keep_first(&mut states, reference.iter().cloned().collect());
     if states.is_empty() {
         return Err(
             "give the checkpoints to time (see the doc comment of benches/scaling.rs)".into(),
         );
     }
     std::fs::create_dir_all(&out)?;
-    let mut cases = Vec::new();
-    for name in reference.iter().chain(&states) {
-        cases.push((name.clone(), Case::load(name, steps)?));
-    }
-    let case = |name: &str| &cases.iter().find(|c| c.0 == name).expect("loaded").1;
+    let reference = (reference.as_deref())
+        .map(|name| Case::load(name, steps))
+        .transpose()?;
+    let states = (states.iter())
+        .map(|name| Case::load(name, steps))
+        .collect::<Result<Vec<_>, _>>()?;
     let mut rows = Vec::new();
-    let summary = reference.iter().chain(&states);
     for round in 0..rounds {
-        let (mut order, mut thread_order): (Vec<&String>, Vec<usize>) =
+        let (mut order, mut thread_order): (Vec<&Case>, Vec<usize>) =
             (states.iter().collect(), threads.clone());
         if round % 2 == 1 {
             order.reverse();
             thread_order.reverse();
         }
         for t in thread_order {
-            let time = |name: &str| -> Result<Row, Box<dyn std::error::Error>> {
-                let report = case(name).time(t)?;
+            let time = |case: &Case| -> Result<Row, Box<dyn std::error::Error>> {
+                let report = case.time(t)?;
                 eprintln!(
-                    "round {round}: {name} ({} particles), {t} threads: {:.1} ns per particle-step",
+                    "round {round}: {} ({} particles), {t} threads: {:.1} ns per particle-step",
+                    case.name,
                     report.particles,
                     cost(&report)
                 );
                 Ok(Row {
-                    state: name.to_owned(),
+                    state: case.name.clone(),
                     round,
                     threads: t,
                     report,
                     ratio: None,
                 })
             };
-            let mut before = reference.as_deref().map(time).transpose()?;
-            for name in &order {
-                let mut row = time(name)?;
-                let after = reference.as_deref().map(time).transpose()?;
+            let mut before = reference.as_ref().map(time).transpose()?;
+            for case in order.iter().copied() {
+                let mut row = time(case)?;
+                let after = reference.as_ref().map(time).transpose()?;
                 if let (Some(b), Some(a)) = (&before, &after) {
                     row.ratio =
                         Some(cost(&row.report) / (0.5 * (cost(&b.report) + cost(&a.report))));
@@ -163,7 +152,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         // After every round, so that a failed timing loses no earlier round.
         write_csv(&out.join("scaling.csv"), &rows)?;
     }
-    let medians = summarise(&rows, summary, &threads);
+    let names = reference.iter().chain(&states).map(|c| &c.name);
+    let medians = summarise(&rows, names, &threads);
     write_ratios(&out.join("ratios.csv"), &medians)?;
     render_atomic(&out.join("scaling.png"), |p| draw(p, &medians, &threads))?;
     eprintln!(
@@ -173,8 +163,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-/// A saved state to time: its checkpoint's path, and how many steps a timing takes.
+/// Keeps the first of each item of `items` in order, dropping those already in `seen`.
+fn keep_first<T: PartialEq + Clone>(items: &mut Vec<T>, mut seen: Vec<T>) {
+    items.retain(|x| {
+        let new = !seen.contains(x);
+        if new {
+            seen.push(x.clone());
+        }
+        new
+    });
+}
+
+/// A saved state to time: its checkpoint as given and its path, and how many steps a timing
+/// takes.
 struct Case {
+    name: String,
     path: PathBuf,
     steps: u64,
 }
@@ -184,6 +187,7 @@ impl Case {
     /// particle-steps per timing (enough rebuilds in the largest), within [100, `steps`].
     fn load(name: &str, steps: u64) -> Result<Case, Box<dyn std::error::Error>> {
         let mut case = Case {
+            name: name.to_owned(),
             path: from_root(name),
             steps: 20,
         };
