@@ -383,14 +383,19 @@ fn bad_drum_configs_name_key_value_range_and_unit() {
     assert!(matches!(e.inner(), ConfigError::OutOfRange { .. }), "{e:?}");
 }
 
-/// The pairs of `list` as (smaller id, larger id) → image shift (m), checked to be oriented by
-/// id and listed once each.
+/// The pairs of `list` as (smaller id, larger id) → image shift in that orientation (m),
+/// checked to be oriented from the smaller slot and listed once each.
 fn pairs_by_id(list: &NeighborList, p: &Particles) -> BTreeMap<(u32, u32), Vec3> {
     let pairs: BTreeMap<_, _> = (0..list.len())
         .map(|k| {
-            let (a, b) = (p.id[list.i[k] as usize], p.id[list.j[k] as usize]);
-            assert!(a < b, "pair {k} not oriented by id");
-            ((a, b), list.shift_of(k))
+            let (i, j) = (list.i[k] as usize, list.j[k] as usize);
+            assert!(i < j, "pair {k} not oriented from the smaller slot");
+            let (a, b) = (p.id[i], p.id[j]);
+            if a < b {
+                ((a, b), list.shift_of(k))
+            } else {
+                ((b, a), -list.shift_of(k))
+            }
         })
         .collect();
     assert_eq!(pairs.len(), list.len(), "a pair listed twice");

@@ -7,8 +7,11 @@
 //! 1 − e to 1e-4 (e to 1e-6 when elastic), its contact time to one step. Two GPU runs agree bit
 //! for bit.
 
+use std::collections::BTreeMap;
+
+use scree_broadphase::NeighborList;
 use scree_config::{Backend, SceneConfig};
-use scree_core::{Particles, Real};
+use scree_core::{Particles, Real, Vec3};
 use scree_engine::{RunOptions, RunOutcome, SceneRunner, Simulation};
 use scree_scene_drum::DrumScene;
 use scree_scene_drum::run::{DrumSummary, rotating_state};
@@ -313,17 +316,48 @@ fn a_small_drum_resumed_on_the_gpu_flows_as_on_the_cpu_and_back() {
         worst < 1e-8,
         "positions differ by up to {worst} m after one step"
     );
-    // The histories went across: the CPU's first step finds the tangential displacements.
-    let history = back
-        .world
-        .resource::<scree_contact::PairHistory<scree_law_zhou_hertz_mindlin::ZhouKernel>>();
+    // The histories went across: the CPU's first step finds the tangential displacements, and
+    // each pair's agrees with the GPU's (written back in the CPU's layout by a checkpoint) to
+    // f32's precision, in sign too, whichever of its spheres has the smaller slot.
+    again
+        .checkpoint(&small_drum_config(), "one step on".into())
+        .expect("a GPU run writes a checkpoint");
+    let (cpu, gpu) = (history_by_ids(&back), history_by_ids(&again));
     assert!(
-        history
-            .history
-            .iter()
-            .any(|h| h.0 != scree_core::Vec3::ZERO),
+        cpu.values().any(|h| *h != Vec3::ZERO),
         "no tangential history came back from the GPU"
     );
+    let turned = (0..back.world.resource::<NeighborList>().len())
+        .filter(|&k| {
+            let (list, p) = (back.world.resource::<NeighborList>(), back.particles());
+            p.id[list.i[k] as usize] > p.id[list.j[k] as usize]
+        })
+        .count();
+    assert!(turned > 0, "some pair's smaller slot holds the larger id");
+    for (pair, h) in &cpu {
+        let g = gpu.get(pair).copied().unwrap_or(Vec3::ZERO);
+        assert!(
+            (*h - g).length() <= 1e-3 * h.length() + 1e-12,
+            "pair {pair:?}: tangential displacement {h} m on the CPU, {g} m on the GPU"
+        );
+    }
+}
+
+/// The tangential displacement of every pair of `sim`'s neighbour list, m, keyed by (smaller id,
+/// larger id) and seen from the smaller id's sphere.
+fn history_by_ids(sim: &Simulation) -> BTreeMap<(u32, u32), Vec3> {
+    let list = sim.world.resource::<NeighborList>();
+    let history = sim
+        .world
+        .resource::<scree_contact::PairHistory<scree_law_zhou_hertz_mindlin::ZhouKernel>>();
+    let p = sim.particles();
+    (0..list.len())
+        .map(|k| {
+            let (a, b) = (p.id[list.i[k] as usize], p.id[list.j[k] as usize]);
+            let h = history.history[k].0;
+            if a < b { ((a, b), h) } else { ((b, a), -h) }
+        })
+        .collect()
 }
 
 /// What a scene builds on the GPU: its systems per set and the optional parts of its kernel.

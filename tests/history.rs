@@ -40,11 +40,30 @@ fn cluster() -> SceneSetup {
 /// Runs the cluster for `steps` with the given broadphase overrides; returns the state by id and
 /// the number of rebuilds.
 fn run(overrides: &[&str], steps: u64) -> (Vec<[Real; 9]>, u64) {
+    run_reversed_at(overrides, steps, None)
+}
+
+/// [`run`], with the storage order reversed after `reverse_at` steps when given: every slot then
+/// holds another sphere, so the next step rebuilds the list and turns every pair round (the
+/// smaller slot is now the other sphere), as a re-sort can.
+fn run_reversed_at(
+    overrides: &[&str],
+    steps: u64,
+    reverse_at: Option<u64>,
+) -> (Vec<[Real; 9]>, u64) {
     let mut all = vec!["contact.rolling_friction=0.0", "time.dt=1e-7"];
     all.extend_from_slice(overrides);
     let config = scene(&config_file("impact/base_pair.toml"), &all);
     let mut sim = Simulation::from_setup(&config, cluster()).expect("builds");
-    sim.run(steps);
+    if let Some(at) = reverse_at {
+        sim.run(at);
+        let n = sim.particles().len() as u32;
+        let order: Vec<u32> = (0..n).rev().collect();
+        sim.world.resource_mut::<Particles>().permute(&order);
+        sim.run(steps - at);
+    } else {
+        sim.run(steps);
+    }
     let p = sim.particles();
     let mut state = vec![[0.0; 9]; p.len()];
     for (slot, &id) in p.id.iter().enumerate() {
@@ -81,4 +100,20 @@ fn tangential_history_survives_rebuilds_and_resorting() {
         spin_change > 1e-3,
         "friction changed the spin by only {spin_change} rad/s"
     );
+}
+
+#[test]
+fn tangential_history_follows_a_pair_turned_round() {
+    let steps = 3000;
+    let fixed = ["broadphase.skin=1e-3", "broadphase.sort_every=0"];
+    let (straight, _) = run(&fixed, steps);
+    let (turned, rebuilds) = run_reversed_at(&fixed, steps, Some(steps / 2));
+    assert_eq!(rebuilds, 2, "the reversed storage is rebuilt once");
+    // Seen from the other sphere the tangential displacement changes sign: carried as it was,
+    // it would push the other way from mid-run on.
+    for (a, b) in straight.iter().zip(&turned) {
+        for (x, y) in a.iter().zip(b) {
+            assert!((x - y).abs() <= 1e-9 * x.abs().max(1e-6), "{a:?}\n{b:?}");
+        }
+    }
 }

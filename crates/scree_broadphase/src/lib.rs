@@ -9,10 +9,10 @@
 //! gathered from the 27 surrounding cells in parallel with rayon (fewer on a periodic axis of one
 //! or two cells, whose cells are each visited once and whose image shifts are taken by minimum
 //! image; a period must be at least twice the cut-off, see [`PeriodicBox::validate`]). The list is a half list whose
-//! pairs are oriented by stable id, sorted by slot, and bitwise identical whatever the number of
-//! rayon threads. A transposed index, per-pair periodic image shifts and a map to the pairs of
-//! the previous list let the contact crates scatter forces and carry contact history across
-//! rebuilds and re-sorts.
+//! pairs are oriented from the smaller slot, sorted by slot, and bitwise identical whatever the
+//! number of rayon threads. A transposed index, per-pair periodic image shifts and a map to the
+//! pairs of the previous list (with the pairs a re-sort turned round) let the contact crates
+//! scatter forces and carry contact history across rebuilds and re-sorts.
 
 mod grid;
 mod list;

@@ -26,15 +26,17 @@ pub const NO_PAIR: u32 = u32::MAX;
 ///
 /// A pair (i, j) of storage slots is listed when the centre distance was below
 /// `r_i + r_j + skin` at the last rebuild (minimum image on periodic axes). Each pair appears
-/// once, oriented so that `i` is the slot of the particle with the smaller stable id
-/// ([`Particles::id`]); this orientation survives re-sorting and is what contact history relies
-/// on. Pairs are sorted by `i` slot, then by `j` slot. Until the next rebuild the list is a
-/// superset of the touching pairs, as long as no particle moves more than half the skin.
+/// once, oriented so that `i` is the smaller slot: a particle's partners as `j` then lie behind
+/// it in the storage, so that the contact set reads their pair results back while they are still
+/// in the cache. A re-sort can turn a pair round; [`NeighborList::previous_reversed`] says where,
+/// so that contact history follows. Pairs are sorted by `i` slot, then by `j` slot. Until the
+/// next rebuild the list is a superset of the touching pairs, as long as no particle moves more
+/// than half the skin.
 #[derive(Resource, Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NeighborList {
-    /// Slot of the first particle of each pair (the one with the smaller id).
+    /// Slot of the first particle of each pair (the smaller slot).
     pub i: Vec<u32>,
-    /// Slot of the second particle of each pair (the one with the larger id).
+    /// Slot of the second particle of each pair (the larger slot).
     pub j: Vec<u32>,
     /// Row offsets, length `n + 1`: the pairs whose `i` is slot `s` are
     /// `row_start[s]..row_start[s + 1]`.
@@ -52,6 +54,12 @@ pub struct NeighborList {
     /// rebuild, or [`NO_PAIR`] when the pair is new. Refers to the latest rebuild, so it is only
     /// meaningful on the step where [`NeighborList::rebuilt`] is true.
     pub previous_pair: Vec<u32>,
+    /// Per pair: true when the pair at [`NeighborList::previous_pair`] was oriented the other way
+    /// round (its `i` is this pair's `j`, after a re-sort), so that its history is seen from the
+    /// other sphere. Empty in a list saved before pairs were oriented by slot (oriented by stable
+    /// id, none reversed). Meaningful on the same step as `previous_pair`.
+    #[serde(default)]
+    pub previous_reversed: Vec<bool>,
     /// True on the step where a rebuild happened.
     pub rebuilt: bool,
     /// The slot permutation applied to [`Particles`] by a re-sort on this step (new slot `k`
@@ -97,8 +105,8 @@ pub const MIN_ADAPTIVE_SKIN_FRACTION: Real = 1.0 / 40.0;
 /// The most an adaptive skin changes at one rebuild (factor, dimensionless).
 const MAX_SKIN_CHANGE: Real = 4.0;
 
-/// The pairs found from `ROW_CHUNK` consecutive slots, each oriented by stable id (so a pair may
-/// belong to a row outside the chunk).
+/// The pairs found from `ROW_CHUNK` consecutive slots, each oriented from its smaller slot (so a
+/// pair may belong to a row outside the chunk).
 struct FoundPairs {
     /// (i, j) slots of each pair.
     pair: Vec<[u32; 2]>,
@@ -154,6 +162,8 @@ impl NeighborList {
         let problem =
             if self.j.len() != m || self.as_j_pairs.len() != m || self.previous_pair.len() != m {
                 "pair arrays of different lengths"
+            } else if !(self.previous_reversed.is_empty() || self.previous_reversed.len() == m) {
+                "reversal flags for a different pair count"
             } else if !(self.shift.is_empty() || self.shift.len() == m) {
                 "image shifts for a different pair count"
             } else if self.i.iter().chain(&self.j).any(|&s| s as usize >= n) {
@@ -362,7 +372,7 @@ impl NeighborList {
         self.as_j_start = as_j_start;
         self.as_j_pairs = as_j_pairs;
 
-        self.previous_pair = map_previous(
+        (self.previous_pair, self.previous_reversed) = map_previous(
             &self.i,
             &self.j,
             &particles.id,
@@ -385,7 +395,8 @@ impl NeighborList {
 /// Finds every pair within `r_i + r_j + skin`, `ROW_CHUNK` slots per rayon work item, each pair
 /// once: from the slot in the cell of smaller index, or within one cell from the smaller slot
 /// (a half stencil over the distinct neighbour cells, which is symmetric). Each pair is oriented
-/// by stable id and its separation computed in that orientation, as the contact loop does.
+/// from its smaller slot and its separation computed in that orientation, as the contact loop
+/// does.
 ///
 /// The grid's fastest axis has consecutive cell indices, so the stencil's cells along it are one
 /// run of `cell_items` (two where a periodic axis wraps): a slot reads some five runs of about
@@ -403,7 +414,6 @@ fn find_pairs(
 ) -> Vec<FoundPairs> {
     let n = particles.len();
     let pos = &particles.position;
-    let id = &particles.id;
     let a0 = grid.fastest_axis();
     let (a1, a2) = ((a0 + 1) % 3, (a0 + 2) % 3);
     (0..n.div_ceil(ROW_CHUNK))
@@ -458,7 +468,7 @@ fn find_pairs(
                         }
                     }
                 }
-                out.test(s, &runs, cell_items, (pos, id), skin, &image);
+                out.test(s, &runs, cell_items, pos, skin, &image);
             }
             out
         })
@@ -496,7 +506,7 @@ impl FoundPairs {
         s: usize,
         runs: &[(Range<usize>, Vec3)],
         cell_items: &[u32],
-        (pos, id): (&[Vec4], &[u32]),
+        pos: &[Vec4],
         skin: Real,
         image: &impl Fn(Vec3, Vec3) -> Vec3,
     ) {
@@ -510,8 +520,8 @@ impl FoundPairs {
         for (range, offset) in runs {
             for &j in &cell_items[range.clone()] {
                 let j = j as usize;
-                // Oriented by id: from i, the smaller id, with i's stencil shift.
-                let flip = id[j] < id[s];
+                // Oriented from i, the smaller slot, with i's stencil shift.
+                let flip = j < s;
                 let (a, b) = if flip { (j, s) } else { (s, j) };
                 let offset = if flip { Vec3::ZERO - *offset } else { *offset };
                 let (pa, pb) = (pos[a], pos[b]);
@@ -641,7 +651,9 @@ fn split_at_ranges<'a, T>(mut v: &'a mut [T], ranges: &[Range<usize>]) -> Vec<&'
 }
 
 /// For every new pair, the index of the pair with the same two ids in the old list (given by its
-/// `j` slots, row offsets and slot ids), or [`NO_PAIR`].
+/// `j` slots, row offsets and slot ids), or [`NO_PAIR`], and whether the old pair was oriented
+/// the other way round. The old pair is looked for in both rows, so that a list of either
+/// orientation (by slot, or by stable id as saved before) maps.
 fn map_previous(
     i: &[u32],
     j: &[u32],
@@ -649,27 +661,31 @@ fn map_previous(
     old_j: &[u32],
     old_row_start: &[u32],
     old_ids: &[u32],
-) -> Vec<u32> {
+) -> (Vec<u32>, Vec<bool>) {
     let max_id = old_ids.iter().copied().max().map_or(0, |m| m as usize + 1);
     let mut old_slot_of_id = vec![NO_PAIR; max_id];
     for (s, &d) in old_ids.iter().enumerate() {
         old_slot_of_id[d as usize] = s as u32;
     }
     let old_slot = |d: u32| old_slot_of_id.get(d as usize).copied().unwrap_or(NO_PAIR);
+    // The pair from old slot `from` to old slot `to`, if the old list has it.
+    let old_pair = |from: u32, to: u32| {
+        let row = old_row_start[from as usize] as usize..old_row_start[from as usize + 1] as usize;
+        let at = old_j[row.clone()].binary_search(&to).ok()?;
+        Some((row.start + at) as u32)
+    };
     i.par_iter()
         .zip(j.par_iter())
         .map(|(&a, &b)| {
             let oa = old_slot(id[a as usize]);
             let ob = old_slot(id[b as usize]);
             if oa == NO_PAIR || ob == NO_PAIR {
-                return NO_PAIR;
+                return (NO_PAIR, false);
             }
-            let start = old_row_start[oa as usize] as usize;
-            let end = old_row_start[oa as usize + 1] as usize;
-            match old_j[start..end].binary_search(&ob) {
-                Ok(k) => (start + k) as u32,
-                Err(_) => NO_PAIR,
-            }
+            old_pair(oa, ob)
+                .map(|k| (k, false))
+                .or_else(|| old_pair(ob, oa).map(|k| (k, true)))
+                .unwrap_or((NO_PAIR, false))
         })
-        .collect()
+        .unzip()
 }

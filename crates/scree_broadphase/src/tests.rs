@@ -50,12 +50,14 @@ fn brute_force(p: &Particles, extra: Real, periodic: &PeriodicBox) -> BTreeMap<(
     scree_testkit::pairs::brute_force_pairs(p, extra, std::array::from_fn(|a| periodic.period(a)))
 }
 
-/// The list as (id_i, id_j) → shift, after checking its structural invariants.
+/// The list as (smaller id, larger id) → shift in that orientation (m), after checking its
+/// structural invariants.
 fn listed(list: &NeighborList, p: &Particles) -> BTreeMap<(u32, u32), Vec3> {
     let n = p.len();
     let np = list.len();
     assert_eq!(list.j.len(), np);
     assert_eq!(list.previous_pair.len(), np);
+    assert_eq!(list.previous_reversed.len(), np);
     assert_eq!(list.row_start.len(), n + 1);
     assert_eq!(list.row_start[n] as usize, np);
     assert_eq!(list.as_j_start.len(), n + 1);
@@ -92,8 +94,16 @@ fn listed(list: &NeighborList, p: &Particles) -> BTreeMap<(u32, u32), Vec3> {
     let mut out = BTreeMap::new();
     for k in 0..np {
         let (a, b) = (list.i[k] as usize, list.j[k] as usize);
-        assert!(p.id[a] < p.id[b], "oriented by stable id");
-        out.insert((p.id[a], p.id[b]), list.shift_of(k));
+        assert!(a < b, "oriented from the smaller slot");
+        let (ids, shift) = if p.id[a] < p.id[b] {
+            ((p.id[a], p.id[b]), list.shift_of(k))
+        } else {
+            ((p.id[b], p.id[a]), -list.shift_of(k))
+        };
+        assert!(
+            out.insert(ids, shift).is_none(),
+            "pair {ids:?} listed twice"
+        );
     }
     out
 }
@@ -363,26 +373,26 @@ fn previous_pair_maps_across_resort() {
             );
             assert_eq!(p.position[k].w, old_position[o as usize].w);
         }
-        let old_index: BTreeMap<(u32, u32), u32> = old_pairs
-            .iter()
-            .enumerate()
-            .map(|(k, &ids)| (ids, k as u32))
+        // Each old pair by its two ids in either order, with whether it was turned round.
+        let old_index: BTreeMap<(u32, u32), (u32, bool)> = (old_pairs.iter().enumerate())
+            .flat_map(|(k, &(a, b))| [((a, b), (k as u32, false)), ((b, a), (k as u32, true))])
             .collect();
-        let mut kept = 0;
+        let (mut kept, mut reversed) = (0, 0);
         for k in 0..list.len() {
             let ids = (p.id[list.i[k] as usize], p.id[list.j[k] as usize]);
-            let prev = list.previous_pair[k];
+            let prev = (list.previous_pair[k], list.previous_reversed[k]);
             match old_index.get(&ids) {
-                Some(&q) => {
-                    assert_eq!(prev, q);
-                    assert_eq!(old_pairs[q as usize], ids);
+                Some(&(q, turned)) => {
+                    assert_eq!(prev, (q, turned), "pair {k} ({ids:?})");
                     kept += 1;
+                    reversed += usize::from(turned);
                 }
-                None => assert_eq!(prev, NO_PAIR),
+                None => assert_eq!(prev, (NO_PAIR, false)),
             }
         }
         assert!(kept > list.len() / 2, "{kept} of {} kept", list.len());
         assert!(kept < list.len(), "some pairs new");
+        assert!(reversed > 0, "the re-sort turned some pairs round");
     }
 }
 

@@ -78,8 +78,8 @@ pub struct GpuLaw {
 /// checkpoint carries, so that it resumes on either backend.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct HistoryVectors {
-    /// One per candidate pair of the neighbour list, in its order (δs from the smaller id's
-    /// side).
+    /// One per candidate pair of the neighbour list, in its order (δs from the side of the
+    /// pair's `i`).
     pub pairs: Vec<Vec3>,
     /// One per particle slot and wall: entry `slot · walls + wall`.
     pub walls: Vec<Vec3>,

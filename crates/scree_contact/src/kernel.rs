@@ -55,6 +55,26 @@ pub struct ContactForce {
     pub tangential: Vec3,
 }
 
+/// A contact's history as the other sphere of the pair sees it: what the engine carries over
+/// when a re-sort turns a pair round (sphere j becomes i).
+///
+/// A displacement or a force changes sign; a scalar (a largest overlap, a contact age) stays.
+/// Implemented for `()` and for [`Vec3`] (a displacement from sphere i's side).
+pub trait ContactHistory {
+    /// The same history seen from the other sphere.
+    fn reversed(self) -> Self;
+}
+
+impl ContactHistory for () {
+    fn reversed(self) -> Self {}
+}
+
+impl ContactHistory for Vec3 {
+    fn reversed(self) -> Self {
+        -self
+    }
+}
+
 /// The per-contact force of a law: a plain `Copy` struct of mixed parameters and a pure function.
 ///
 /// This is what runs inside the contact loop, once per touching pair per step, so it must not
@@ -64,9 +84,9 @@ pub struct ContactForce {
 /// # History
 ///
 /// [`PairKernel::History`] is the per-contact state the law keeps (e.g. the tangential
-/// displacement). The engine stores one per candidate pair, carries it across neighbour-list
-/// rebuilds and particle re-sorting (keyed by stable particle ids, the pair always oriented from
-/// the smaller id to the larger, so it never needs swapping), and resets it to
+/// displacement), seen from sphere i of the pair. The engine stores one per candidate pair,
+/// carries it across neighbour-list rebuilds and particle re-sorting (keyed by stable particle
+/// ids; where a re-sort turns a pair round, as [`ContactHistory::reversed`]), and resets it to
 /// `Default::default()` when the contact opens. A law without history uses `()`, which costs no
 /// memory and removes the history carriers from the schedule.
 ///
@@ -91,7 +111,8 @@ pub struct ContactForce {
 pub trait PairKernel: Copy + Send + Sync + 'static {
     /// Per-contact state, reset to `Default` when the contact opens. It is part of every
     /// checkpoint, hence serde: derive `Serialize` and `Deserialize` on it.
-    type History: Copy
+    type History: ContactHistory
+        + Copy
         + Default
         + Send
         + Sync

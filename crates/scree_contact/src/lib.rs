@@ -31,7 +31,7 @@ mod wall_neighbors;
 
 #[doc(hidden)]
 pub use inventory as __inventory;
-pub use kernel::{ContactForce, ContactPoint, NormalForce, NormalOnly, PairKernel};
+pub use kernel::{ContactForce, ContactHistory, ContactPoint, NormalForce, NormalOnly, PairKernel};
 pub use keys::{LawKey, check_keys, describe};
 pub use law::{
     ContactLaw, ContactParts, ContactProbe, HasNormal, InstalledLaw, KernelOutputs, LawBundle,

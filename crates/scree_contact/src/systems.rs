@@ -11,7 +11,7 @@ use scree_broadphase::NeighborList;
 use scree_core::{Loads, Particles, Real, SimClock, Vec3, Vec4, items_per_task};
 use scree_walls::Walls;
 
-use crate::kernel::{ContactPoint, PairKernel};
+use crate::kernel::{ContactHistory, ContactPoint, PairKernel};
 use crate::lanes::{
     ContactLanes, LANES, RealLanes, Touching, lane_vec, lane_vecs, splat, vec_lanes,
 };
@@ -181,7 +181,8 @@ impl From<PairLoads> for PairLoadArrays {
     }
 }
 
-/// Carries each pair's history over a neighbour-list rebuild (matched by stable ids).
+/// Carries each pair's history over a neighbour-list rebuild (matched by stable ids; reversed
+/// where a re-sort turned the pair round).
 pub fn carry_pair_history<K: PairKernel>(
     list: Res<NeighborList>,
     mut history: ResMut<PairHistory<K>>,
@@ -190,10 +191,13 @@ pub fn carry_pair_history<K: PairKernel>(
         return;
     }
     let old = std::mem::take(&mut history.history);
-    history.history = list
-        .previous_pair
-        .iter()
-        .map(|&p| old.get(p as usize).copied().unwrap_or_default())
+    let reversed = |k: usize| list.previous_reversed.get(k).copied().unwrap_or(false);
+    history.history = (list.previous_pair.iter().enumerate())
+        .map(|(k, &p)| match old.get(p as usize) {
+            Some(&h) if reversed(k) => h.reversed(),
+            Some(&h) => h,
+            None => K::History::default(),
+        })
         .collect();
 }
 

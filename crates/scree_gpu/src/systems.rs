@@ -108,14 +108,16 @@ pub fn prepare_checkpoint(world: &mut World) -> Result<(), String> {
         };
         let pairs = (0..list.len())
             .map(|k| {
-                // `i` is the slot of the smaller id: the side the GPU evaluates a pair from.
+                // Both rows of a pair hold its history from the smaller id's side, the side the
+                // GPU evaluates it from; the list's from the side of its `i`.
                 let (a, b) = (list.i[k] as usize, list.j[k] as usize);
                 let partner = particles.id[b];
-                rows[a * slots..(a + 1) * slots]
+                let from_smaller_id = rows[a * slots..(a + 1) * slots]
                     .iter()
                     .take_while(|h| h[3] != NO_PARTNER)
                     .find(|h| h[3] == partner)
-                    .map_or(Vec3::ZERO, vector)
+                    .map_or(Vec3::ZERO, vector);
+                from_side_of_i(&particles.id, a, b, from_smaller_id)
             })
             .collect();
         let walls = walls
@@ -126,6 +128,13 @@ pub fn prepare_checkpoint(world: &mut World) -> Result<(), String> {
     }
     world.insert_resource(list);
     Ok(())
+}
+
+/// A pair history `v` (a displacement, m) seen from slot `a` instead of from the smaller stable
+/// id of slots `a` and `b`, or the other way: the same where `a` has the smaller id, else
+/// opposite (the map is its own inverse).
+fn from_side_of_i(id: &[u32], a: usize, b: usize, v: Vec3) -> Vec3 {
+    if id[a] < id[b] { v } else { -v }
 }
 
 /// Uploads a restored checkpoint's state (from either backend) to the GPU: the particles in
@@ -153,7 +162,9 @@ pub fn restore_checkpoint(world: &mut World) -> Result<(), String> {
                 continue;
             }
             let (a, b) = (list.i[k] as usize, list.j[k] as usize);
-            let bits = v.as_vec3().to_array().map(f32::to_bits);
+            // The list's history is from the side of its `i`; both rows get the smaller id's.
+            let from_smaller_id = from_side_of_i(&particles.id, a, b, *v);
+            let bits = from_smaller_id.as_vec3().to_array().map(f32::to_bits);
             for (own, partner) in [(a, b), (b, a)] {
                 if filled[own] == slots {
                     return Err(format!(

@@ -1,6 +1,8 @@
 //! Pure force functions of the law; no ECS, no allocation. The CPU systems call them per contact.
 
-use scree_contact::{ContactForce, ContactPoint, HasNormal, NormalForce, PairKernel};
+use scree_contact::{
+    ContactForce, ContactHistory, ContactPoint, HasNormal, NormalForce, PairKernel,
+};
 use scree_core::{Real, Vec3};
 
 /// Hertz normal force with damping γ_n = d·√(S_n·m*): the whole law when μ = 0.
@@ -37,6 +39,13 @@ impl NormalForce for HertzNormalKernel {
 /// Elastic tangential displacement ξ of a contact, m (in the current tangent plane).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct TangentialDisplacement(pub Vec3);
+
+impl ContactHistory for TangentialDisplacement {
+    /// From the other sphere the displacement points the other way.
+    fn reversed(self) -> Self {
+        Self(-self.0)
+    }
+}
 
 /// The full law: Hertz normal force plus the Mindlin tangential spring with history.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -5,7 +5,9 @@ use scree_contact::lanes::{
     CmpEq, CmpGe, CmpLe, ContactLanes, ForceLanes, LANES, RealLanes, Touching, Vec3Lanes, splat,
     vec_lanes,
 };
-use scree_contact::{ContactForce, ContactPoint, HasNormal, NormalForce, PairKernel};
+use scree_contact::{
+    ContactForce, ContactHistory, ContactPoint, HasNormal, NormalForce, PairKernel,
+};
 
 /// The law in WGSL, for the GPU backend (the same operations as this file, in f32).
 pub const LAW_WGSL: &str = include_str!("law.wgsl");
@@ -74,6 +76,13 @@ impl ZhouNormalKernel {
 /// Accumulated tangential displacement δs of a contact, m (in the current tangent plane).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct TangentialDisplacement(pub Vec3);
+
+impl ContactHistory for TangentialDisplacement {
+    /// From the other sphere the displacement points the other way.
+    fn reversed(self) -> Self {
+        Self(-self.0)
+    }
+}
 
 /// The full law: normal force plus Mindlin's tangential force (eqs. 4–5).
 #[derive(Debug, Clone, Copy, PartialEq)]
