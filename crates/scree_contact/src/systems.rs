@@ -560,7 +560,6 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
     let pr = &pairs.rolling;
     let record = &pairs.record;
     let pos = &particles.position;
-    let far = std::mem::size_of_val(&pl[..]) > PREFETCH_ABOVE_BYTES;
     let task = items_per_task(n, PARALLEL_PARTICLES, PARTICLES_PER_TASK);
     force
         .par_chunks_mut(task)
@@ -571,30 +570,9 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
             for (s, (f, t)) in (c * task..).zip(force.iter_mut().zip(torque.iter_mut())) {
                 let own = l.row_start[s] as usize..l.row_start[s + 1] as usize;
                 let as_j = l.as_j_start[s] as usize..l.as_j_start[s + 1] as usize;
-                // The records read as j are scattered over the pair list: where they outgrow
-                // the cache, ask for those of some particles ahead now, so that they arrive
-                // while these are summed; their record indices (scattered too) are asked for
-                // twice as far ahead, and the own rows' records (in order, but written a full
-                // pair loop ago) as far ahead as the others.
-                if far {
-                    let ahead =
-                        |d: usize| (l.as_j_pairs.get(as_j.start + d..as_j.end + d)).unwrap_or(&[]);
-                    for &k in ahead(2 * GATHER_PREFETCH) {
-                        prefetch(&record[k as usize]);
-                    }
-                    for &k in ahead(GATHER_PREFETCH) {
-                        let r = record[k as usize] as usize;
-                        prefetch(&pl[r]);
-                        if R::PAIR_TORQUE {
-                            prefetch(&pr[r]);
-                        }
-                    }
-                    let own_ahead =
-                        record.get(own.start + GATHER_PREFETCH..own.end + GATHER_PREFETCH);
-                    for &r in own_ahead.unwrap_or(&[]) {
-                        prefetch(&pl[r as usize]);
-                    }
-                }
+                // The own rows' records are read in order; those read as j belong to rows of
+                // smaller slots (pairs are oriented from the smaller slot), read as own rows a
+                // little earlier and still in the cache.
                 let other = &l.as_j_pairs[as_j];
                 // One pass over each side: the force and the torque arm share a cache line.
                 let radius = pos[s].w;
@@ -646,21 +624,14 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
         });
 }
 
-/// How many entries of the as-j pair list ahead [`gather_pair_loads`] prefetches their records
-/// (some sixteen particles ahead: a particle is j in about two pairs; 32 entries gave the contact
-/// set 0.96× the time of 16 on the 1 mm drum, 64 no less, `docs/performance.md`).
-const GATHER_PREFETCH: usize = 32;
-
 /// How many candidate pairs ahead the pair loop prefetches the position of particle j (some
 /// four particles ahead: a particle has about four candidates as i).
 const PAIR_PREFETCH: usize = 16;
 
-/// The pair loop and the gather prefetch what they read scattered only when it takes more than
-/// this, bytes (a core's L2 cache or two): the particle data (positions and velocities) for the
-/// pair loop, the pair records for the gather. Below it they stay in cache (the base drum's
-/// particles take 0.66 MB, its records 1.4 MB), and the prefetches cost more than they save (the
-/// gather's: the contact set 0.975× as fast on the base drum, against 1.20× on the 1 mm drum's
-/// 48 MB of records; `docs/performance.md`).
+/// The pair loop prefetches the particle data it reads scattered (positions and velocities of
+/// particle j) only when they take more than this, bytes (a core's L2 cache or two). Below it
+/// they stay in cache (the base drum's particles take 0.66 MB) and the prefetches cost more than
+/// they save (`docs/performance.md`).
 const PREFETCH_ABOVE_BYTES: usize = 2 << 20;
 
 /// Asks the processor to bring `value`'s cache line in for a read (a hint; nothing on targets
