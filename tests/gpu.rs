@@ -327,13 +327,20 @@ fn a_small_drum_resumed_on_the_gpu_flows_as_on_the_cpu_and_back() {
         cpu.values().any(|h| *h != Vec3::ZERO),
         "no tangential history came back from the GPU"
     );
-    let turned = (0..back.world.resource::<NeighborList>().len())
+    let (list, p) = (back.world.resource::<NeighborList>(), back.particles());
+    let history = back
+        .world
+        .resource::<scree_contact::PairHistory<scree_law_zhou_hertz_mindlin::ZhouKernel>>();
+    let turned = (0..list.len())
         .filter(|&k| {
-            let (list, p) = (back.world.resource::<NeighborList>(), back.particles());
             p.id[list.i[k] as usize] > p.id[list.j[k] as usize]
+                && history.history[k].0 != Vec3::ZERO
         })
         .count();
-    assert!(turned > 0, "some pair's smaller slot holds the larger id");
+    assert!(
+        turned > 0,
+        "some touching pair's smaller slot holds the larger id"
+    );
     for (pair, h) in &cpu {
         let g = gpu.get(pair).copied().unwrap_or(Vec3::ZERO);
         assert!(
