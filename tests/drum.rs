@@ -390,12 +390,8 @@ fn pairs_by_id(list: &NeighborList, p: &Particles) -> BTreeMap<(u32, u32), Vec3>
         .map(|k| {
             let (i, j) = (list.i[k] as usize, list.j[k] as usize);
             assert!(i < j, "pair {k} not oriented from the smaller slot");
-            let (a, b) = (p.id[i], p.id[j]);
-            if a < b {
-                ((a, b), list.shift_of(k))
-            } else {
-                ((b, a), -list.shift_of(k))
-            }
+            let (ids, sign) = scree_testkit::pairs::by_ids(&p.id, i, j);
+            (ids, sign * list.shift_of(k))
         })
         .collect();
     assert_eq!(pairs.len(), list.len(), "a pair listed twice");

@@ -360,9 +360,9 @@ fn history_by_ids(sim: &Simulation) -> BTreeMap<(u32, u32), Vec3> {
     let p = sim.particles();
     (0..list.len())
         .map(|k| {
-            let (a, b) = (p.id[list.i[k] as usize], p.id[list.j[k] as usize]);
-            let h = history.history[k].0;
-            if a < b { ((a, b), h) } else { ((b, a), -h) }
+            let (ids, sign) =
+                scree_testkit::pairs::by_ids(&p.id, list.i[k] as usize, list.j[k] as usize);
+            (ids, sign * history.history[k].0)
         })
         .collect()
 }

@@ -95,11 +95,8 @@ fn listed(list: &NeighborList, p: &Particles) -> BTreeMap<(u32, u32), Vec3> {
     for k in 0..np {
         let (a, b) = (list.i[k] as usize, list.j[k] as usize);
         assert!(a < b, "oriented from the smaller slot");
-        let (ids, shift) = if p.id[a] < p.id[b] {
-            ((p.id[a], p.id[b]), list.shift_of(k))
-        } else {
-            ((p.id[b], p.id[a]), -list.shift_of(k))
-        };
+        let (ids, sign) = scree_testkit::pairs::by_ids(&p.id, a, b);
+        let shift = sign * list.shift_of(k);
         assert!(
             out.insert(ids, shift).is_none(),
             "pair {ids:?} listed twice"

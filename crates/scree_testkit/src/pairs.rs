@@ -4,6 +4,17 @@ use std::collections::BTreeMap;
 
 use scree_core::{Particles, Real, Vec3};
 
+/// Slots `i` and `j` keyed as [`brute_force_pairs`] keys a pair, by the stable ids `id`: (smaller
+/// id, larger id), with the sign (±1) that turns a vector seen from slot `i` (an image shift, a
+/// tangential displacement) into the same vector seen from the smaller id.
+pub fn by_ids(id: &[u32], i: usize, j: usize) -> ((u32, u32), Real) {
+    if id[i] < id[j] {
+        ((id[i], id[j]), 1.0)
+    } else {
+        ((id[j], id[i]), -1.0)
+    }
+}
+
 /// Per axis with a period `l` (m), the image shift among `−l`, 0 and `l` (m) that brings `xj`
 /// nearest to `xi` (m); 0 on open axes (`None`).
 pub fn min_image_shift(xi: Vec3, xj: Vec3, period: [Option<Real>; 3]) -> Vec3 {
