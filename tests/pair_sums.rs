@@ -12,14 +12,14 @@
 //! round-off (1e-12 of the sum of the magnitudes); (c) each touching pair, by its geometry
 //! computed here, has a record of its own, and each pair apart reads a zero record. Both rolling models are covered: Zhou's
 //! own-spin torque (sums of normal forces) and the Hertz–Mindlin law's relative-spin torque (a
-//! rolling record per pair). A bed of 30 000 spheres takes the loops' prefetching paths, where
-//! particle data and records outgrow a core's cache.
+//! rolling record per pair). A bed of 30 000 spheres takes the pair and wall loops' prefetching
+//! paths, where particle data outgrow a core's cache.
 
 use bevy_ecs::system::RunSystemOnce;
 use scree_broadphase::NeighborList;
 use scree_contact::{
     OwnSpinCap, PairHistory, PairKernel, PairLoad, PairLoads, RelativeSpin, RollingResistance,
-    compute_pair_forces, gather_pair_loads,
+    WallNeighbors, compute_pair_forces, gather_pair_loads,
 };
 use scree_core::{Loads, Particles, Vec3, Vec4};
 use scree_engine::Simulation;
@@ -183,11 +183,12 @@ fn check_records<R: RollingResistance>(sim: &Simulation, threads: usize) {
 
 /// Runs the contact set on 1, 2, 3 and 8 threads on the fallen bed (with the overrides `larger`)
 /// and checks its sums; returns the bytes of particle data (positions and velocities) and of
-/// pair records.
+/// pair records, and the number of particles near a wall (those the wall loop evaluated through
+/// the bed's fall).
 fn check_sums<K: PairKernel, R: RollingResistance>(
     contact: Option<&str>,
     larger: &[&str],
-) -> (usize, usize) {
+) -> (usize, usize, usize) {
     let mut sim = fallen_bed(contact, larger);
     let history = sim.world.resource::<PairHistory<K>>().clone();
     let pairs = sim.world.resource::<NeighborList>().len();
@@ -228,6 +229,7 @@ fn check_sums<K: PairKernel, R: RollingResistance>(
     (
         3 * std::mem::size_of_val(&particles.position[..]),
         touching * std::mem::size_of::<PairLoad>(),
+        sim.world.resource::<WallNeighbors>().particles_near(),
     )
 }
 
@@ -236,16 +238,22 @@ fn pair_sums_with_own_spin_rolling() {
     check_sums::<ZhouKernel, OwnSpinCap>(None, &[]);
 }
 
-/// Where the particle data and the pair records outgrow a core's cache (over 2 MiB each), the
-/// pair loop and the gather prefetch what they read scattered: 30 000 spheres, three times the
-/// bed along z, take 2.9 MB of positions and velocities and some 4 MB of records.
+/// Where the particle data outgrow a core's cache (over 2 MiB), the pair loop and the wall loop
+/// prefetch what they read scattered: 30 000 spheres, three times the bed along z, take 2.9 MB
+/// of positions and velocities and some 4 MB of records, and the wall loop has run their fall
+/// with thousands of them on the floor.
 #[test]
 fn pair_sums_where_the_particles_outgrow_the_cache() {
     let larger = ["scene.particles=30000", "scene.size=[0.066, 0.120, 0.198]"];
-    let (particle_bytes, record_bytes) = check_sums::<ZhouKernel, OwnSpinCap>(None, &larger);
+    let (particle_bytes, record_bytes, near_wall) =
+        check_sums::<ZhouKernel, OwnSpinCap>(None, &larger);
     assert!(
         particle_bytes > 2 << 20 && record_bytes > 2 << 20,
         "{particle_bytes} B of particle data and {record_bytes} B of records: not over 2 MiB"
+    );
+    assert!(
+        near_wall > 1000,
+        "{near_wall} particles near a wall: the wall loop's prefetch barely ran"
     );
 }
 

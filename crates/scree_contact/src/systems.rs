@@ -628,8 +628,13 @@ pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
 /// four particles ahead: a particle has about four candidates as i).
 const PAIR_PREFETCH: usize = 16;
 
-/// The pair loop prefetches the particle data it reads scattered (positions and velocities of
-/// particle j) only when they take more than this, bytes (a core's L2 cache or two). Below it
+/// How many particles near a wall ahead the wall loop prefetches the data of (a few hundred
+/// nanoseconds of work ahead: a wall contact or two each).
+const WALL_PREFETCH: usize = 4;
+
+/// The pair and wall loops prefetch the particle data they read scattered (positions and
+/// velocities of particle j; the data of the particles near a wall) only when the particles'
+/// positions and velocities take more than this, bytes (a core's L2 cache or two). Below it
 /// they stay in cache (the base drum's particles take 0.66 MB) and the prefetches cost more than
 /// they save (`docs/performance.md`).
 const PREFETCH_ABOVE_BYTES: usize = 2 << 20;
@@ -674,6 +679,7 @@ pub fn compute_wall_forces<K: PairKernel, R: RollingResistance>(
         n * nw,
         "update_wall_neighbors sizes the wall history"
     );
+    let far = 3 * std::mem::size_of_val(&p.position[..]) > PREFETCH_ABOVE_BYTES;
     let Loads { force, torque } = &mut *loads;
     force
         .par_chunks_mut(task)
@@ -683,7 +689,24 @@ pub fn compute_wall_forces<K: PairKernel, R: RollingResistance>(
         .with_max_len(1)
         .for_each(|(c, ((f, t), hist))| {
             let first = c * task;
-            for (s, near) in neighbors.in_slots(first..first + f.len()) {
+            let slots = first..first + f.len();
+            // The particles near a wall lie scattered through the storage: where it outgrows
+            // the cache, ask for the data of the one WALL_PREFETCH ahead (its reads and its
+            // loads' read-modify-writes would each miss otherwise).
+            let ahead = (neighbors.in_slots(slots.clone()))
+                .take(if far { usize::MAX } else { 0 })
+                .skip(WALL_PREFETCH)
+                .map(Some)
+                .chain(std::iter::repeat(None));
+            for ((s, near), ahead) in neighbors.in_slots(slots).zip(ahead) {
+                if let Some((a, walls_near)) = ahead {
+                    prefetch(&p.position[a]);
+                    prefetch(&p.velocity[a]);
+                    prefetch(&p.angular_velocity[a]);
+                    prefetch(&f[a - first]);
+                    prefetch(&t[a - first]);
+                    prefetch(&hist[(a - first) * nw + walls_near[0] as usize]);
+                }
                 let v = p.velocity[s];
                 if v.w == 0.0 {
                     // A kinematic sphere moves with its wall: walls do not touch it.
