@@ -1,9 +1,9 @@
-//! The per-particle sums of the contact set (`compute_pair_forces`, then `gather_pair_loads`):
-//! each particle's force and torque are the sums of its pairs' records, whatever the split of
-//! the loops into tasks.
+//! The per-particle sums of the contact set (`compute_pair_loads`: the pairs' records, then their
+//! sums, tile by tile of slots): each particle's force and torque are the sums of its pairs'
+//! records, whatever the split of the loops into tasks and tiles.
 //!
-//! Every record and every load is set to NaN before the two systems run, so a record left
-//! unwritten or a particle left unsummed shows. The scene is 10 000 spheres of
+//! Every record and every load is set to NaN before the system runs, so a record left
+//! unwritten, a record summed before its tile computed it, or a particle left unsummed shows. The scene is 10 000 spheres of
 //! `configs/box/settling_10k.toml`, periodic in x and z (pairs across the periodic boundary lie
 //! far apart in slot order), fallen onto each other under 1000 m/s² for 1500 steps. The contact
 //! set is then run again on that state in pools of 1 to 8 threads, from the same history, and
@@ -19,7 +19,7 @@ use bevy_ecs::system::RunSystemOnce;
 use scree_broadphase::NeighborList;
 use scree_contact::{
     OwnSpinCap, PairHistory, PairKernel, PairLoad, PairLoads, RelativeSpin, RollingResistance,
-    WallNeighbors, compute_pair_forces, gather_pair_loads,
+    WallNeighbors, compute_pair_loads,
 };
 use scree_core::{Loads, Particles, Vec3, Vec4};
 use scree_engine::Simulation;
@@ -71,8 +71,7 @@ fn pair_loop<K: PairKernel, R: RollingResistance>(
         .build()
         .unwrap();
     pool.install(|| {
-        world.run_system_once(compute_pair_forces::<K, R>).unwrap();
-        world.run_system_once(gather_pair_loads::<K, R>).unwrap();
+        world.run_system_once(compute_pair_loads::<K, R>).unwrap();
     });
     let loads = world.resource::<Loads>();
     (loads.force.clone(), loads.torque.clone())

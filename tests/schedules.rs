@@ -115,7 +115,7 @@ fn frictionless_laws_keep_no_tangential_history() {
             assert!(has(
                 &s,
                 StepSystems::Contact,
-                &format!("compute_pair_forces<{kernel}, {rolling_model}>")
+                &format!("compute_pair_loads<{kernel}, {rolling_model}>")
             ));
             // Rotation is integrated only when rolling friction makes torques.
             let rotation = n.iter().any(|n| n.starts_with("integrate_motion"));
@@ -148,16 +148,16 @@ fn zero_rolling_friction_installs_no_rolling_model() {
                 ],
             );
             let n = names(&s);
-            let gather: Vec<_> = n
+            let contact: Vec<_> = n
                 .iter()
-                .filter(|n| n.starts_with("gather_pair_loads"))
+                .filter(|n| n.starts_with("compute_pair_loads"))
                 .collect();
             let walls: Vec<_> = n
                 .iter()
                 .filter(|n| n.starts_with("compute_wall_forces"))
                 .collect();
             assert!(
-                gather.len() == 1 && gather[0].ends_with(", NoRolling>"),
+                contact.len() == 1 && contact[0].ends_with(", NoRolling>"),
                 "{n:?}"
             );
             assert!(
@@ -178,7 +178,7 @@ fn zero_rolling_friction_installs_no_rolling_model() {
         let n = names(&s);
         assert!(
             n.iter()
-                .any(|n| n.starts_with("gather_pair_loads") && n.ends_with(", OwnSpinCap>"))
+                .any(|n| n.starts_with("compute_pair_loads") && n.ends_with(", OwnSpinCap>"))
         );
         assert!(
             n.iter()
@@ -255,7 +255,7 @@ fn a_wall_of_its_own_friction_or_rolling_installs_them() {
             has(
                 &s,
                 StepSystems::Contact,
-                &format!("compute_pair_forces<{parts}>")
+                &format!("compute_pair_loads<{parts}>")
             ),
             "{parts}: {n:?}"
         );

@@ -13,7 +13,7 @@ use crate::lanes::{ContactLanes, LANES, Touching, lane_vecs};
 use crate::rolling::{NoRolling, RollingResistance};
 use crate::systems::{
     Kernels, PairHistory, PairLoads, WallHistory, WallKernels, carry_pair_history,
-    compute_pair_forces, compute_wall_forces, gather_pair_loads, permute_wall_history,
+    compute_pair_loads, compute_wall_forces, permute_wall_history,
 };
 use crate::wall::WallMaterials;
 use crate::wall_neighbors::{WallNeighbors, update_wall_neighbors};
@@ -293,8 +293,7 @@ impl<K: PairKernel, R: RollingResistance> InstalledLaw for LawBundle<K, R> {
         if keeps_history {
             builder.add(StepSystems::Broadphase, carry_pair_history::<K>);
         }
-        builder.add(StepSystems::Contact, compute_pair_forces::<K, R>);
-        builder.add(StepSystems::Contact, gather_pair_loads::<K, R>);
+        builder.add(StepSystems::Contact, compute_pair_loads::<K, R>);
         if walls.walls() > 0 {
             world.insert_resource(WallKernels::<K, R>(walls));
             if keeps_history {

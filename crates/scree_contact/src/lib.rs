@@ -10,7 +10,7 @@
 //!    history to a [`ContactForce`].
 //!
 //! [`LawBundle::install`] adds *monomorphised* systems for the kernel type to the step schedule
-//! ([`compute_pair_forces`], [`gather_pair_loads`], [`compute_wall_forces`], and the history
+//! ([`compute_pair_loads`], [`compute_wall_forces`], and the history
 //! carriers), so the per-contact loop calls the kernel directly, never through a vtable. Walls
 //! may have contact parameters of their own: the law builds one wall kernel per wall material
 //! ([`wall`]), picked per contact by the wall's material index. A law
@@ -87,7 +87,7 @@ macro_rules! register_law {
 }
 
 pub use systems::{
-    PairHistory, PairLoad, PairLoads, WallHistory, carry_pair_history, compute_pair_forces,
-    compute_wall_forces, gather_pair_loads, permute_wall_history,
+    PairHistory, PairLoad, PairLoads, WallHistory, carry_pair_history, compute_pair_loads,
+    compute_wall_forces, permute_wall_history,
 };
 pub use wall_neighbors::{WallNeighbors, update_wall_neighbors};

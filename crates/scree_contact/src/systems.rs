@@ -1,8 +1,9 @@
 //! The monomorphised systems of the contact and wall sets.
 //!
 //! Particle–particle contacts are computed per candidate pair in parallel into [`PairLoads`],
-//! then gathered per particle in a fixed order ([`gather_pair_loads`]): no atomics and no
-//! order-dependent sums, so results are bitwise identical whatever the thread count.
+//! then gathered per particle in a fixed order, tile by tile of slots ([`compute_pair_loads`]):
+//! no atomics and no order-dependent sums, so results are bitwise identical whatever the thread
+//! count.
 
 use bevy_ecs::prelude::*;
 use rayon::iter::Either;
@@ -29,6 +30,11 @@ const PAIRS_PER_TASK: usize = 1024;
 /// The pair loop tests this many candidates at a time before it evaluates the touching ones (a
 /// block's indices fit in `u16`, and its pairs' particles are still in the L1 cache then).
 const PAIR_BLOCK: usize = 256;
+/// Slots per tile of the contact set on one thread (see [`compute_pair_loads`]): where the
+/// records of the whole list outgrow the caches (the 1 mm drum's 22 MB), the sums of a tile
+/// read them while they are still in L2, some 8192 · 1.9 touching pairs · 64 B = 1 MB (the base
+/// drum's 6832 spheres are one tile).
+const TILE_SLOTS: usize = 8192;
 /// The gather runs as one task below this many particles.
 const PARALLEL_PARTICLES: usize = 4096;
 /// The wall loop runs as one task below this many particles near a wall (about 0.1 ms of work
@@ -221,53 +227,93 @@ pub fn permute_wall_history<K: PairKernel>(
         .collect();
 }
 
-/// Computes the force of every candidate pair with the law's kernel (and the rolling torque,
-/// for pair-torque models), in parallel over pairs, in tasks of [`items_per_task`] pairs. A
-/// pair's result does not depend on its task or its SIMD lane (each lane is computed on its own),
-/// so the result does not depend on the thread count.
-pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
+/// Computes the record of every candidate pair with the law's kernel (and its rolling torque,
+/// for pair-torque models) and sums the records per particle into [`Loads`] (overwriting them),
+/// on one thread tile by tile of [`TILE_SLOTS`] slots: the pairs of the tile's rows, in parallel
+/// over pairs, then the tile's particles, in parallel over particles. A particle's pairs lie in its own row
+/// and in rows of smaller slots (pairs are oriented from the smaller slot), so all of them are
+/// computed when its tile is summed, and the records the sums read were written moments before
+/// (in a bed sorted in cell order, in the same tile or the one before), still in the cache. A
+/// record does not depend on its task or its SIMD lane
+/// (each lane is computed on its own), and each particle adds its records in a fixed order, so
+/// the loads do not depend on the thread count.
+pub fn compute_pair_loads<K: PairKernel, R: RollingResistance>(
     particles: Res<Particles>,
     list: Res<NeighborList>,
     kernels: Res<Kernels<K, R>>,
     clock: Res<SimClock>,
     mut history: ResMut<PairHistory<K>>,
-    mut out: ResMut<PairLoads>,
+    mut pairs: ResMut<PairLoads>,
+    mut loads: ResMut<Loads>,
 ) {
     let n = list.i.len();
     history.history.resize(n, K::History::default());
+    // The records, then one zero record (the last) for the pairs apart.
+    pairs.load.resize(n + 1, PairLoad::default());
+    pairs.load[n] = PairLoad::default();
+    let rolling = if R::PAIR_TORQUE { n + 1 } else { 0 };
+    pairs.rolling.resize(rolling, Vec4::ZERO);
+    if let Some(zero) = pairs.rolling.last_mut() {
+        *zero = Vec4::ZERO;
+    }
+    pairs.record.resize(n, 0);
+    let slots = particles.len();
+    loads.force.resize(slots, Vec4::ZERO);
+    loads.torque.resize(slots, Vec4::ZERO);
+    let (p, l, kernels, dt) = (&*particles, &*list, &*kernels, clock.dt);
+    // On a pool of several threads each tile's two loops would end in a wait for the slowest
+    // task: the whole list is one tile there (`docs/performance.md`).
+    let tile_slots = if rayon::current_num_threads() == 1 {
+        TILE_SLOTS
+    } else {
+        slots.max(1)
+    };
+    for first in (0..slots).step_by(tile_slots) {
+        let tile = first..(first + tile_slots).min(slots);
+        let rows = l.row_start[tile.start] as usize..l.row_start[tile.end] as usize;
+        pair_forces(kernels, p, l, dt, rows, &mut pairs, &mut history.history);
+        gather_pair_loads(kernels, p, l, &pairs, tile, &mut loads);
+    }
+}
+
+/// Computes the records of the pairs `rows` (a range of the list) and keeps their histories, in
+/// parallel over pairs, in tasks of [`items_per_task`] pairs.
+fn pair_forces<K: PairKernel, R: RollingResistance>(
+    kernels: &Kernels<K, R>,
+    p: &Particles,
+    l: &NeighborList,
+    dt: Real,
+    rows: std::ops::Range<usize>,
+    pairs: &mut PairLoads,
+    history: &mut [K::History],
+) {
+    let zero_record = l.i.len() as u32;
     let PairLoads {
         load,
         rolling,
         record,
-    } = &mut *out;
-    load.resize(n + 1, PairLoad::default());
-    rolling.resize(if R::PAIR_TORQUE { n + 1 } else { 0 }, Vec4::ZERO);
-    record.resize(n, 0);
-    let (load, zero) = load.split_at_mut(n);
-    zero[0] = PairLoad::default();
-    let rolling = match rolling.split_last_mut() {
-        Some((zero, rolling)) => {
-            *zero = Vec4::ZERO;
-            rolling
-        }
-        None => rolling,
+    } = pairs;
+    let (load, record) = (&mut load[rows.clone()], &mut record[rows.clone()]);
+    let history = &mut history[rows.clone()];
+    let rolling = if rolling.is_empty() {
+        &mut rolling[..]
+    } else {
+        &mut rolling[rows.clone()]
     };
-    let (kernels, dt) = (*kernels, clock.dt);
-    let (p, l) = (&*particles, &*list);
-    let task = items_per_task(n, PARALLEL_PAIRS, PAIRS_PER_TASK);
+    let task = items_per_task(rows.len(), PARALLEL_PAIRS, PAIRS_PER_TASK);
     // Optional outputs split into the same tasks as the forces (absent ones as `None`).
-    let tasks = n.div_ceil(task);
+    let tasks = rows.len().div_ceil(task);
     // Particle j of a pair lies up to a slab of cells away in the storage: where the particle
     // data (positions and velocities) outgrow a core's cache, the loop prefetches it.
     let far = 3 * std::mem::size_of_val(&p.position[..]) > PREFETCH_ABOVE_BYTES;
     load.par_chunks_mut(task)
         .zip(record.par_chunks_mut(task))
-        .zip(history.history.par_chunks_mut(task))
+        .zip(history.par_chunks_mut(task))
         .zip(optional_chunks(rolling, task, tasks))
         .enumerate()
         .with_max_len(1)
         .for_each(|(t, (((load, record), history), rolling))| {
-            let first = t * task;
+            let first = rows.start + t * task;
             let mut out = TaskLoads::<K> {
                 first,
                 load,
@@ -280,7 +326,6 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
             // candidates (about half of them are apart in a dense bed at dt = 1e-5 s), and each
             // misprediction discards the work the processor had started past it. The listed
             // pairs are then evaluated in groups of LANES, so that no lane is wasted.
-            let zero_record = n as u32;
             let mut packed = 0;
             let mut touching = [0u16; PAIR_BLOCK];
             for start in (0..record.len()).step_by(PAIR_BLOCK) {
@@ -314,7 +359,7 @@ pub fn compute_pair_forces<K: PairKernel, R: RollingResistance>(
                         *local = start + usize::from(b);
                     }
                     let to = block_packed + g * LANES;
-                    out.evaluate(&kernels, p, l, &locals[..group.len()], to, dt);
+                    out.evaluate(kernels, p, l, &locals[..group.len()], to, dt);
                 }
             }
         });
@@ -542,32 +587,32 @@ impl PairLanes {
     }
 }
 
-/// Sums the pair results per particle into [`Loads`] (overwriting them), in a fixed order.
-pub fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
-    particles: Res<Particles>,
-    list: Res<NeighborList>,
-    pairs: Res<PairLoads>,
-    kernels: Res<Kernels<K, R>>,
-    mut loads: ResMut<Loads>,
+/// Sums the records of the particles of `tile` (a range of slots) into their [`Loads`]
+/// (overwriting them), each in a fixed order, in parallel over particles.
+fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
+    kernels: &Kernels<K, R>,
+    particles: &Particles,
+    l: &NeighborList,
+    pairs: &PairLoads,
+    tile: std::ops::Range<usize>,
+    loads: &mut Loads,
 ) {
-    let n = particles.len();
-    let Loads { force, torque } = &mut *loads;
-    force.resize(n, Vec4::ZERO);
-    torque.resize(n, Vec4::ZERO);
     let rolling_model = kernels.pair_rolling;
-    let l = &*list;
     let pl = &pairs.load;
     let pr = &pairs.rolling;
     let record = &pairs.record;
     let pos = &particles.position;
-    let task = items_per_task(n, PARALLEL_PARTICLES, PARTICLES_PER_TASK);
-    force
+    let task = items_per_task(tile.len(), PARALLEL_PARTICLES, PARTICLES_PER_TASK);
+    let Loads { force, torque } = loads;
+    force[tile.clone()]
         .par_chunks_mut(task)
-        .zip(torque.par_chunks_mut(task))
+        .zip(torque[tile.clone()].par_chunks_mut(task))
         .enumerate()
         .with_max_len(1)
         .for_each(|(c, (force, torque))| {
-            for (s, (f, t)) in (c * task..).zip(force.iter_mut().zip(torque.iter_mut())) {
+            for (s, (f, t)) in
+                (tile.start + c * task..).zip(force.iter_mut().zip(torque.iter_mut()))
+            {
                 let own = l.row_start[s] as usize..l.row_start[s + 1] as usize;
                 let as_j = l.as_j_start[s] as usize..l.as_j_start[s + 1] as usize;
                 // The own rows' records are read in order; those read as j belong to rows of

@@ -131,7 +131,7 @@ impl StepSchedule {
     }
 }
 
-/// The type name of `T` without module paths (`compute_pair_forces<ZhouKernel>`): how systems
+/// The type name of `T` without module paths (`compute_pair_loads<ZhouKernel>`): how systems
 /// are named in the [`ScheduleManifest`].
 pub fn short_type_name<T>() -> String {
     disqualified::ShortName(std::any::type_name::<T>()).to_string()
