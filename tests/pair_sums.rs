@@ -1,9 +1,12 @@
 //! The per-particle sums of the contact set (`compute_pair_loads`: the pairs' records, then their
-//! sums, tile by tile of slots): each particle's force and torque are the sums of its pairs'
-//! records, whatever the split of the loops into tasks and tiles.
+//! sums, tile by tile of slots, in a band per task on several threads, and last the particles
+//! with a pair in an earlier band): each particle's force and torque are the sums of its pairs'
+//! records, whatever the split of the loops into tasks, bands and tiles (one band on one
+//! thread, two to eight on 2, 3 and 8 threads here).
 //!
 //! Every record and every load is set to NaN before the system runs, so a record left
-//! unwritten, a record summed before its tile computed it, or a particle left unsummed shows. The scene is 10 000 spheres of
+//! unwritten, a record summed before its tile computed it, or a particle left unsummed (such as
+//! one whose pair lies in an earlier band) shows. The scene is 10 000 spheres of
 //! `configs/box/settling_10k.toml`, periodic in x and z (pairs across the periodic boundary lie
 //! far apart in slot order), fallen onto each other under 1000 m/s² for 1500 steps. The contact
 //! set is then run again on that state in pools of 1 to 8 threads, from the same history, and
@@ -18,8 +21,8 @@
 use bevy_ecs::system::RunSystemOnce;
 use scree_broadphase::NeighborList;
 use scree_contact::{
-    OwnSpinCap, PairHistory, PairKernel, PairLoad, PairLoads, RelativeSpin, RollingResistance,
-    WallNeighbors, compute_pair_loads,
+    ContactHistory, OwnSpinCap, PairHistory, PairKernel, PairLoad, PairLoads, RelativeSpin,
+    RollingResistance, WallNeighbors, compute_pair_loads,
 };
 use scree_core::{Loads, Particles, Vec3, Vec4};
 use scree_engine::Simulation;
@@ -188,7 +191,13 @@ fn check_sums<K: PairKernel, R: RollingResistance>(
     contact: Option<&str>,
     larger: &[&str],
 ) -> (usize, usize, usize) {
-    let mut sim = fallen_bed(contact, larger);
+    check_sums_on::<K, R>(fallen_bed(contact, larger))
+}
+
+/// [`check_sums`] on the state of `sim`.
+fn check_sums_on<K: PairKernel, R: RollingResistance>(
+    mut sim: Simulation,
+) -> (usize, usize, usize) {
     let history = sim.world.resource::<PairHistory<K>>().clone();
     let pairs = sim.world.resource::<NeighborList>().len();
     let (one_force, one_torque) = pair_loop::<K, R>(&mut sim, &history, 1);
@@ -254,6 +263,56 @@ fn pair_sums_where_the_particles_outgrow_the_cache() {
         near_wall > 1000,
         "{near_wall} particles near a wall: the wall loop's prefetch barely ran"
     );
+}
+
+/// Turns every pair of the list round (i the larger slot), as in a list saved while pairs were
+/// oriented by stable id, with the rows, the transposed index, the image shifts and the
+/// histories to match.
+fn turn_every_pair<K: PairKernel>(sim: &mut Simulation) {
+    let list = sim.world.resource::<NeighborList>().clone();
+    let n = sim.particles().len();
+    let mut order: Vec<usize> = (0..list.len()).collect();
+    order.sort_by_key(|&k| (list.j[k], list.i[k]));
+    let mut turned = list.clone();
+    turned.i = order.iter().map(|&k| list.j[k]).collect();
+    turned.j = order.iter().map(|&k| list.i[k]).collect();
+    if !list.shift.is_empty() {
+        turned.shift = order.iter().map(|&k| -list.shift[k]).collect();
+    }
+    turned.row_start = vec![0; n + 1];
+    for &i in &turned.i {
+        turned.row_start[i as usize + 1] += 1;
+    }
+    for s in 0..n {
+        turned.row_start[s + 1] += turned.row_start[s];
+    }
+    let mut as_j: Vec<u32> = (0..turned.len() as u32).collect();
+    as_j.sort_by_key(|&k| (turned.j[k as usize], k));
+    turned.as_j_start = vec![0; n + 1];
+    for &j in &turned.j {
+        turned.as_j_start[j as usize + 1] += 1;
+    }
+    for s in 0..n {
+        turned.as_j_start[s + 1] += turned.as_j_start[s];
+    }
+    turned.as_j_pairs = as_j;
+    turned.check_consistent(n).expect("the turned list fits");
+    let history = &sim.world.resource::<PairHistory<K>>().history;
+    let history = order.iter().map(|&k| history[k].reversed()).collect();
+    sim.world.insert_resource(turned);
+    sim.world.insert_resource(PairHistory::<K> { history });
+}
+
+/// A list whose pairs are not oriented by slot (one saved while they were oriented by stable id,
+/// until its first rebuild): a particle's pairs as j then lie in rows after its own too, in
+/// tiles not computed yet when its tile is summed; they must still be summed whole.
+#[test]
+fn pair_sums_on_a_list_turned_round() {
+    let mut sim = fallen_bed(None, &[]);
+    turn_every_pair::<ZhouKernel>(&mut sim);
+    let l = sim.world.resource::<NeighborList>();
+    assert!((0..l.len()).all(|k| l.i[k] > l.j[k]), "every pair turned");
+    check_sums_on::<ZhouKernel, OwnSpinCap>(sim);
 }
 
 #[test]

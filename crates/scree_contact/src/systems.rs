@@ -30,11 +30,17 @@ const PAIRS_PER_TASK: usize = 1024;
 /// The pair loop tests this many candidates at a time before it evaluates the touching ones (a
 /// block's indices fit in `u16`, and its pairs' particles are still in the L1 cache then).
 const PAIR_BLOCK: usize = 256;
-/// Slots per tile of the contact set on one thread (see [`compute_pair_loads`]): where the
-/// records of the whole list outgrow the caches (the 1 mm drum's 22 MB), the sums of a tile
-/// read them while they are still in L2, some 8192 · 1.9 touching pairs · 64 B = 1 MB (the base
-/// drum's 6832 spheres are one tile).
+/// Slots per tile of the contact set (see [`compute_pair_loads`]): where the records of the
+/// whole list outgrow the caches (the 1 mm drum's 22 MB), the sums of a tile read them while
+/// they are still in L2, some 8192 · 1.9 touching pairs · 64 B = 1 MB (the base drum's 6832
+/// spheres are one tile).
 const TILE_SLOTS: usize = 8192;
+/// Slots per band of the contact set on a pool of several threads (see [`compute_pair_loads`]):
+/// the particles of a band with a pair in an earlier band's rows, some plane of cells' worth
+/// (up to about 3600 slots in the 1 mm drum), are summed in a second loop, from records no
+/// longer in the cache; bands of this size keep them near a tenth of the particles, and the 1 mm
+/// drum's 184,608 spheres make six bands, three per thread on two.
+const BAND_SLOTS: usize = 32768;
 /// The gather runs as one task below this many particles.
 const PARALLEL_PARTICLES: usize = 4096;
 /// The wall loop runs as one task below this many particles near a wall (about 0.1 ms of work
@@ -228,15 +234,19 @@ pub fn permute_wall_history<K: PairKernel>(
 }
 
 /// Computes the record of every candidate pair with the law's kernel (and its rolling torque,
-/// for pair-torque models) and sums the records per particle into [`Loads`] (overwriting them),
-/// on one thread tile by tile of [`TILE_SLOTS`] slots: the pairs of the tile's rows, in parallel
-/// over pairs, then the tile's particles, in parallel over particles. A particle's pairs lie in its own row
-/// and in rows of smaller slots (pairs are oriented from the smaller slot), so all of them are
-/// computed when its tile is summed, and the records the sums read were written moments before
-/// (in a bed sorted in cell order, in the same tile or the one before), still in the cache. A
-/// record does not depend on its task or its SIMD lane
-/// (each lane is computed on its own), and each particle adds its records in a fixed order, so
-/// the loads do not depend on the thread count.
+/// for pair-torque models) and sums the records per particle into [`Loads`] (overwriting them).
+///
+/// A list of one tile ([`TILE_SLOTS`] slots or fewer) is two parallel loops: over the pairs, in
+/// tasks of [`items_per_task`] pairs, then over the particles. A larger one is cut into bands
+/// of slots (one per pool of one thread, else some [`BAND_SLOTS`] each), one task each, which
+/// go tile by tile: the pairs of the tile's rows, then the sums of the tile's particles. A
+/// particle's pairs lie in its own row and in rows of smaller slots (pairs are oriented from
+/// the smaller slot), so all of them are computed when its tile is summed, and the records the
+/// sums read were written moments before, still in the cache; the few particles with a pair in
+/// a row of an earlier band (or, in a list saved oriented by stable id, of a later tile) are
+/// summed in a second loop, once every band is done. A record does
+/// not depend on its task or its SIMD lane (each lane is computed on its own), and each particle
+/// adds its records in a fixed order, so the loads do not depend on the thread count.
 pub fn compute_pair_loads<K: PairKernel, R: RollingResistance>(
     particles: Res<Particles>,
     list: Res<NeighborList>,
@@ -260,109 +270,283 @@ pub fn compute_pair_loads<K: PairKernel, R: RollingResistance>(
     let slots = particles.len();
     loads.force.resize(slots, Vec4::ZERO);
     loads.torque.resize(slots, Vec4::ZERO);
-    let (p, l, kernels, dt) = (&*particles, &*list, &*kernels, clock.dt);
-    // On a pool of several threads each tile's two loops would end in a wait for the slowest
-    // task: the whole list is one tile there (`docs/performance.md`).
-    let tile_slots = if rayon::current_num_threads() == 1 {
-        TILE_SLOTS
-    } else {
-        slots.max(1)
+    let pass = ContactPass {
+        kernels: &kernels,
+        p: &particles,
+        l: &list,
+        dt: clock.dt,
+        // Particle j of a pair lies up to a slab of cells away in the storage: where the
+        // particle data (positions and velocities) outgrow a core's cache, the pair loop
+        // prefetches it.
+        far: 3 * std::mem::size_of_val(&particles.position[..]) > PREFETCH_ABOVE_BYTES,
     };
-    for first in (0..slots).step_by(tile_slots) {
-        let tile = first..(first + tile_slots).min(slots);
-        let rows = l.row_start[tile.start] as usize..l.row_start[tile.end] as usize;
-        pair_forces(kernels, p, l, dt, rows, &mut pairs, &mut history.history);
-        gather_pair_loads(kernels, p, l, &pairs, tile, &mut loads);
+    if slots <= TILE_SLOTS {
+        pass.pair_forces(&mut pairs, &mut history.history);
+        pass.sum_all(&RecordView::whole(&pairs), &mut loads);
+        return;
     }
-}
-
-/// Computes the records of the pairs `rows` (a range of the list) and keeps their histories, in
-/// parallel over pairs, in tasks of [`items_per_task`] pairs.
-fn pair_forces<K: PairKernel, R: RollingResistance>(
-    kernels: &Kernels<K, R>,
-    p: &Particles,
-    l: &NeighborList,
-    dt: Real,
-    rows: std::ops::Range<usize>,
-    pairs: &mut PairLoads,
-    history: &mut [K::History],
-) {
-    let zero_record = l.i.len() as u32;
+    let band = items_per_task(slots, 0, BAND_SLOTS);
+    let Loads { force, torque } = &mut *loads;
     let PairLoads {
         load,
         rolling,
         record,
-    } = pairs;
-    let (load, record) = (&mut load[rows.clone()], &mut record[rows.clone()]);
-    let history = &mut history[rows.clone()];
+    } = &mut *pairs;
     let rolling = if rolling.is_empty() {
         &mut rolling[..]
     } else {
-        &mut rolling[rows.clone()]
+        &mut rolling[..n]
     };
-    let task = items_per_task(rows.len(), PARALLEL_PAIRS, PAIRS_PER_TASK);
-    // Optional outputs split into the same tasks as the forces (absent ones as `None`).
-    let tasks = rows.len().div_ceil(task);
-    // Particle j of a pair lies up to a slab of cells away in the storage: where the particle
-    // data (positions and velocities) outgrow a core's cache, the loop prefetches it.
-    let far = 3 * std::mem::size_of_val(&p.position[..]) > PREFETCH_ABOVE_BYTES;
-    load.par_chunks_mut(task)
-        .zip(record.par_chunks_mut(task))
-        .zip(history.par_chunks_mut(task))
-        .zip(optional_chunks(rolling, task, tasks))
-        .enumerate()
-        .with_max_len(1)
-        .for_each(|(t, (((load, record), history), rolling))| {
-            let first = rows.start + t * task;
-            let mut out = TaskLoads::<K> {
-                first,
+    pass.bands(
+        Band {
+            slots: 0..slots,
+            first_pair: 0,
+            load: &mut load[..n],
+            record,
+            history: &mut history.history,
+            rolling,
+            force,
+            torque,
+        },
+        band,
+    );
+    pass.sum_left_by_bands(&RecordView::whole(&pairs), band, &mut loads);
+}
+
+/// What the contact set's loops share: the kernels, the particles, the list, the time step, s,
+/// and whether the pair loop prefetches.
+struct ContactPass<'a, K: PairKernel, R: RollingResistance> {
+    kernels: &'a Kernels<K, R>,
+    p: &'a Particles,
+    l: &'a NeighborList,
+    dt: Real,
+    far: bool,
+}
+
+/// A band of slots and its share of the outputs: the records, record indices, histories and
+/// rolling torques of its rows (the pairs from `first_pair` on), and the loads of its particles.
+struct Band<'a, K: PairKernel> {
+    slots: std::ops::Range<usize>,
+    first_pair: usize,
+    load: &'a mut [PairLoad],
+    record: &'a mut [u32],
+    history: &'a mut [K::History],
+    /// Empty unless the rolling model gives pair torques.
+    rolling: &'a mut [Vec4],
+    force: &'a mut [Vec4],
+    torque: &'a mut [Vec4],
+}
+
+impl<'a, K: PairKernel> Band<'a, K> {
+    /// The band cut before slot `at`, whose row starts at pair `pair`.
+    fn split(self, at: usize, pair: usize) -> (Self, Self) {
+        let (p, s) = (pair - self.first_pair, at - self.slots.start);
+        let (load, load_after) = self.load.split_at_mut(p);
+        let (record, record_after) = self.record.split_at_mut(p);
+        let (history, history_after) = self.history.split_at_mut(p);
+        let (rolling, rolling_after) = if self.rolling.is_empty() {
+            (&mut [][..], self.rolling)
+        } else {
+            self.rolling.split_at_mut(p)
+        };
+        let (force, force_after) = self.force.split_at_mut(s);
+        let (torque, torque_after) = self.torque.split_at_mut(s);
+        (
+            Band {
+                slots: self.slots.start..at,
+                first_pair: self.first_pair,
                 load,
+                record,
                 history,
                 rolling,
-            };
-            // Each block of candidates is first tested without a branch: each pair's record
-            // index written in order (the next packed record, or the zero record), the touching
-            // pairs listed. A branch on touching is mispredicted for a good part of the
-            // candidates (about half of them are apart in a dense bed at dt = 1e-5 s), and each
-            // misprediction discards the work the processor had started past it. The listed
-            // pairs are then evaluated in groups of LANES, so that no lane is wasted.
-            let mut packed = 0;
-            let mut touching = [0u16; PAIR_BLOCK];
-            for start in (0..record.len()).step_by(PAIR_BLOCK) {
-                let block = start..(start + PAIR_BLOCK).min(record.len());
-                let (mut nt, block_packed) = (0, packed);
-                for (b, local) in block.enumerate() {
-                    let k = first + local;
-                    // Where the particles outgrow the cache, ask for particle j's position
-                    // some pairs ahead, and for a touching pair's j velocities now: they then
-                    // arrive before the touches test and the evaluation at the block's end
-                    // read them (particle i's are read in order, which the processor foresees
-                    // by itself). A pair apart asks for slot 0 instead, without a branch.
-                    if far && let Some(&j) = l.j.get(k + PAIR_PREFETCH) {
-                        prefetch(&p.position[j as usize]);
-                    }
-                    let touches = touches(p, l, k);
-                    if far {
-                        let j = [0, l.j[k] as usize][usize::from(touches)];
-                        prefetch(&p.velocity[j]);
-                        prefetch(&p.angular_velocity[j]);
-                    }
-                    out.keep_history_if(local, touches);
-                    record[local] = [zero_record, (first + packed) as u32][usize::from(touches)];
-                    touching[nt] = b as u16;
-                    nt += usize::from(touches);
-                    packed += usize::from(touches);
+                force,
+                torque,
+            },
+            Band {
+                slots: at..self.slots.end,
+                first_pair: pair,
+                load: load_after,
+                record: record_after,
+                history: history_after,
+                rolling: rolling_after,
+                force: force_after,
+                torque: torque_after,
+            },
+        )
+    }
+}
+
+/// Records to sum: those of the list's pairs from `first` on that `load` holds, the others
+/// read as the zero record.
+struct RecordView<'a> {
+    first: usize,
+    load: &'a [PairLoad],
+    record: &'a [u32],
+    rolling: &'a [Vec4],
+}
+
+impl<'a> RecordView<'a> {
+    /// Every record, the zero record included.
+    fn whole(pairs: &'a PairLoads) -> Self {
+        Self {
+            first: 0,
+            load: &pairs.load,
+            record: &pairs.record,
+            rolling: &pairs.rolling,
+        }
+    }
+
+    /// Where pair `k`'s record is in the view's arrays.
+    #[inline(always)]
+    fn at(&self, k: usize) -> usize {
+        self.record[k - self.first] as usize - self.first
+    }
+}
+
+/// Whether the pairs where particle `s` is j all lie in the rows `rows` (those a band has computed
+/// when it sums `s`'s tile). In a list oriented by slot they lie in rows before `s`'s, so only
+/// the first few particles of a band reach before its rows; a list saved oriented otherwise
+/// (by stable id, until its first rebuild) may reach after them too.
+#[inline(always)]
+fn pairs_as_j_within(l: &NeighborList, s: usize, rows: std::ops::Range<usize>) -> bool {
+    let group = &l.as_j_pairs[l.as_j_start[s] as usize..l.as_j_start[s + 1] as usize];
+    // Increasing within a particle's group: the first and the last bound them.
+    match (group.first(), group.last()) {
+        (Some(&a), Some(&b)) => rows.contains(&(a as usize)) && rows.contains(&(b as usize)),
+        _ => true,
+    }
+}
+
+/// The end of the tile of slot `s` in the band of slots `band`.
+fn tile_end(band: std::ops::Range<usize>, s: usize) -> usize {
+    (band.start + ((s - band.start) / TILE_SLOTS + 1) * TILE_SLOTS).min(band.end)
+}
+
+impl<K: PairKernel, R: RollingResistance> ContactPass<'_, K, R> {
+    /// Computes the records of all the pairs in parallel, in tasks of [`items_per_task`] pairs.
+    fn pair_forces(&self, pairs: &mut PairLoads, history: &mut [K::History]) {
+        let n = self.l.i.len();
+        let PairLoads {
+            load,
+            rolling,
+            record,
+        } = pairs;
+        let rolling = if rolling.is_empty() {
+            &mut rolling[..]
+        } else {
+            &mut rolling[..n]
+        };
+        let task = items_per_task(n, PARALLEL_PAIRS, PAIRS_PER_TASK);
+        // Optional outputs split into the same tasks as the forces (absent ones as `None`).
+        let tasks = n.div_ceil(task);
+        load[..n]
+            .par_chunks_mut(task)
+            .zip(record.par_chunks_mut(task))
+            .zip(history.par_chunks_mut(task))
+            .zip(optional_chunks(rolling, task, tasks))
+            .enumerate()
+            .with_max_len(1)
+            .for_each(|(t, (((load, record), history), rolling))| {
+                TaskLoads::<K> {
+                    first: t * task,
+                    load,
+                    record,
+                    history,
+                    rolling,
                 }
-                for (g, group) in touching[..nt].chunks(LANES).enumerate() {
-                    let mut locals = [0; LANES];
-                    for (local, &b) in locals.iter_mut().zip(group) {
-                        *local = start + usize::from(b);
-                    }
-                    let to = block_packed + g * LANES;
-                    out.evaluate(kernels, p, l, &locals[..group.len()], to, dt);
-                }
+                .compute(self);
+            });
+    }
+
+    /// Runs `band` (its whole range of slots) as bands of `size` slots, in parallel.
+    fn bands(&self, band: Band<'_, K>, size: usize) {
+        let count = band.slots.len().div_ceil(size);
+        if count <= 1 {
+            self.band(band);
+            return;
+        }
+        let at = band.slots.start + count / 2 * size;
+        let (before, after) = band.split(at, self.l.row_start[at] as usize);
+        rayon::join(|| self.bands(before, size), || self.bands(after, size));
+    }
+
+    /// Runs one band, tile by tile: the records of the tile's rows, then the sums of the tile's
+    /// particles, but those with a pair in rows the band has not computed yet (of an earlier
+    /// band, or of a later tile in a list not oriented by slot).
+    fn band(&self, band: Band<'_, K>) {
+        let Band {
+            slots,
+            first_pair,
+            load,
+            record,
+            history,
+            rolling,
+            force,
+            torque,
+        } = band;
+        for tile_start in slots.clone().step_by(TILE_SLOTS) {
+            let tile = tile_start..tile_end(slots.clone(), tile_start);
+            let rows = self.l.row_start[tile.start] as usize - first_pair
+                ..self.l.row_start[tile.end] as usize - first_pair;
+            TaskLoads::<K> {
+                first: first_pair + rows.start,
+                load: &mut load[rows.clone()],
+                record: &mut record[rows.clone()],
+                history: &mut history[rows.clone()],
+                rolling: (!rolling.is_empty()).then(|| &mut rolling[rows.clone()]),
             }
-        });
+            .compute(self);
+            let view = RecordView {
+                first: first_pair,
+                load,
+                record,
+                rolling,
+            };
+            let computed = first_pair..self.l.row_start[tile.end] as usize;
+            for s in tile.filter(|&s| pairs_as_j_within(self.l, s, computed.clone())) {
+                let at = s - slots.start;
+                (force[at], torque[at]) = self.sum(&view, s);
+            }
+        }
+    }
+
+    /// Sums the records of every particle, in parallel over particles.
+    fn sum_all(&self, view: &RecordView<'_>, loads: &mut Loads) {
+        let task = items_per_task(loads.force.len(), PARALLEL_PARTICLES, PARTICLES_PER_TASK);
+        let Loads { force, torque } = loads;
+        force
+            .par_chunks_mut(task)
+            .zip(torque.par_chunks_mut(task))
+            .enumerate()
+            .with_max_len(1)
+            .for_each(|(c, (force, torque))| {
+                for (s, (f, t)) in (c * task..).zip(force.iter_mut().zip(torque.iter_mut())) {
+                    (*f, *t) = self.sum(view, s);
+                }
+            });
+    }
+
+    /// Sums the records of the particles that [`ContactPass::band`] left, in parallel over the
+    /// bands of `size` slots.
+    fn sum_left_by_bands(&self, view: &RecordView<'_>, size: usize, loads: &mut Loads) {
+        let slots = loads.force.len();
+        let Loads { force, torque } = loads;
+        force
+            .par_chunks_mut(size)
+            .zip(torque.par_chunks_mut(size))
+            .enumerate()
+            .with_max_len(1)
+            .for_each(|(b, (force, torque))| {
+                let band = b * size..(b * size + size).min(slots);
+                let first_pair = self.l.row_start[band.start] as usize;
+                for (s, (f, t)) in (band.start..).zip(force.iter_mut().zip(torque.iter_mut())) {
+                    let end = self.l.row_start[tile_end(band.clone(), s)] as usize;
+                    if !pairs_as_j_within(self.l, s, first_pair..end) {
+                        (*f, *t) = self.sum(view, s);
+                    }
+                }
+            });
+    }
 }
 
 /// One task's share of the pair loop's outputs and histories.
@@ -370,11 +554,62 @@ struct TaskLoads<'a, K: PairKernel> {
     /// Index of the task's first pair in the list.
     first: usize,
     load: &'a mut [PairLoad],
+    record: &'a mut [u32],
     history: &'a mut [K::History],
     rolling: Option<&'a mut [Vec4]>,
 }
 
 impl<K: PairKernel> TaskLoads<'_, K> {
+    /// Computes the task's records and keeps its histories.
+    ///
+    /// Each block of candidates is first tested without a branch: each pair's record index
+    /// written in order (the next packed record, or the zero record), the touching pairs listed.
+    /// A branch on touching is mispredicted for a good part of the candidates (about half of
+    /// them are apart in a dense bed at dt = 1e-5 s), and each misprediction discards the work
+    /// the processor had started past it. The listed pairs are then evaluated in groups of
+    /// LANES, so that no lane is wasted.
+    fn compute<R: RollingResistance>(&mut self, pass: &ContactPass<'_, K, R>) {
+        let (p, l, far) = (pass.p, pass.l, pass.far);
+        let zero_record = l.i.len() as u32;
+        let first = self.first;
+        let mut packed = 0;
+        let mut touching = [0u16; PAIR_BLOCK];
+        for start in (0..self.record.len()).step_by(PAIR_BLOCK) {
+            let block = start..(start + PAIR_BLOCK).min(self.record.len());
+            let (mut nt, block_packed) = (0, packed);
+            for (b, local) in block.enumerate() {
+                let k = first + local;
+                // Where the particles outgrow the cache, ask for particle j's position some
+                // pairs ahead, and for a touching pair's j velocities now: they then arrive
+                // before the touches test and the evaluation at the block's end read them
+                // (particle i's are read in order, which the processor foresees by itself). A
+                // pair apart asks for slot 0 instead, without a branch.
+                if far && let Some(&j) = l.j.get(k + PAIR_PREFETCH) {
+                    prefetch(&p.position[j as usize]);
+                }
+                let touches = touches(p, l, k);
+                if far {
+                    let j = [0, l.j[k] as usize][usize::from(touches)];
+                    prefetch(&p.velocity[j]);
+                    prefetch(&p.angular_velocity[j]);
+                }
+                self.keep_history_if(local, touches);
+                self.record[local] = [zero_record, (first + packed) as u32][usize::from(touches)];
+                touching[nt] = b as u16;
+                nt += usize::from(touches);
+                packed += usize::from(touches);
+            }
+            for (g, group) in touching[..nt].chunks(LANES).enumerate() {
+                let mut locals = [0; LANES];
+                for (local, &b) in locals.iter_mut().zip(group) {
+                    *local = start + usize::from(b);
+                }
+                let to = block_packed + g * LANES;
+                self.evaluate(pass.kernels, p, l, &locals[..group.len()], to, pass.dt);
+            }
+        }
+    }
+
     /// Keeps the history of pair `local` if it `touches`, forgets it otherwise, without a
     /// branch.
     #[inline(always)]
@@ -587,86 +822,76 @@ impl PairLanes {
     }
 }
 
-/// Sums the records of the particles of `tile` (a range of slots) into their [`Loads`]
-/// (overwriting them), each in a fixed order, in parallel over particles.
-fn gather_pair_loads<K: PairKernel, R: RollingResistance>(
-    kernels: &Kernels<K, R>,
-    particles: &Particles,
-    l: &NeighborList,
-    pairs: &PairLoads,
-    tile: std::ops::Range<usize>,
-    loads: &mut Loads,
-) {
-    let rolling_model = kernels.pair_rolling;
-    let pl = &pairs.load;
-    let pr = &pairs.rolling;
-    let record = &pairs.record;
-    let pos = &particles.position;
-    let task = items_per_task(tile.len(), PARALLEL_PARTICLES, PARTICLES_PER_TASK);
-    let Loads { force, torque } = loads;
-    force[tile.clone()]
-        .par_chunks_mut(task)
-        .zip(torque[tile.clone()].par_chunks_mut(task))
-        .enumerate()
-        .with_max_len(1)
-        .for_each(|(c, (force, torque))| {
-            for (s, (f, t)) in
-                (tile.start + c * task..).zip(force.iter_mut().zip(torque.iter_mut()))
-            {
-                let own = l.row_start[s] as usize..l.row_start[s + 1] as usize;
-                let as_j = l.as_j_start[s] as usize..l.as_j_start[s + 1] as usize;
-                // The own rows' records are read in order; those read as j belong to rows of
-                // smaller slots (pairs are oriented from the smaller slot), read as own rows a
-                // little earlier and still in the cache.
-                let other = &l.as_j_pairs[as_j];
-                // One pass over each side: the force and the torque arm share a cache line.
-                let radius = pos[s].w;
-                let lever = |q: Vec4| (radius - q.w) * q.truncate();
-                let (mut sum, mut tsum) = (Vec4::ZERO, Vec3::ZERO);
-                for &r in &record[own.clone()] {
-                    let load = &pl[r as usize];
-                    sum += load.force;
-                    if K::HAS_TANGENTIAL {
-                        tsum += lever(load.torque_arm);
-                    }
-                }
-                let mut normal_sum = sum.w;
-                let mut fsum = sum.truncate();
-                for &k in other {
-                    let load = &pl[record[k as usize] as usize];
-                    fsum -= load.force.truncate();
-                    normal_sum += load.force.w;
-                    if K::HAS_TANGENTIAL {
-                        tsum += lever(load.torque_arm);
-                    }
-                }
-                *f = fsum.extend(0.0);
-                if R::PAIR_TORQUE {
-                    for &r in &record[own.clone()] {
-                        tsum += pr[r as usize].truncate();
-                    }
-                    for &k in other {
-                        tsum -= pr[record[k as usize] as usize].truncate();
-                    }
-                }
-                // Own-spin models scale with the sum of the normal forces: one evaluation per
-                // particle instead of one per contact.
-                let rolling = if R::SPIN_CAP {
-                    rolling_model.own_spin_magnitude(&RollingContact {
-                        normal: Vec3::ZERO,
-                        relative_spin: Vec3::ZERO,
-                        normal_force: normal_sum,
-                        effective_radius: radius,
-                        radius,
-                        inverse_inertia: 0.0,
-                        dt: 0.0,
-                    })
-                } else {
-                    0.0
-                };
-                *t = tsum.extend(rolling);
+impl<K: PairKernel, R: RollingResistance> ContactPass<'_, K, R> {
+    /// The force and torque on particle `s` (the rolling model's own-spin magnitude in the
+    /// torque's w), the sums of its records in `view`: its own pairs, then those where it is j.
+    #[inline(always)]
+    fn sum(&self, view: &RecordView<'_>, s: usize) -> (Vec4, Vec4) {
+        const ZERO: PairLoad = PairLoad {
+            force: Vec4::ZERO,
+            torque_arm: Vec4::ZERO,
+        };
+        let l = self.l;
+        let own = l.row_start[s] as usize..l.row_start[s + 1] as usize;
+        let as_j = l.as_j_start[s] as usize..l.as_j_start[s + 1] as usize;
+        // The own rows' records are read in order; those read as j belong to rows of smaller
+        // slots (pairs are oriented from the smaller slot), read as own rows a little earlier
+        // and still in the cache.
+        let other = &l.as_j_pairs[as_j];
+        let load = |k: usize| view.load.get(view.at(k)).unwrap_or(&ZERO);
+        // One pass over each side: the force and the torque arm share a cache line.
+        let radius = self.p.position[s].w;
+        let lever = |q: Vec4| (radius - q.w) * q.truncate();
+        let (mut sum, mut tsum) = (Vec4::ZERO, Vec3::ZERO);
+        for k in own.clone() {
+            let load = load(k);
+            sum += load.force;
+            if K::HAS_TANGENTIAL {
+                tsum += lever(load.torque_arm);
             }
-        });
+        }
+        let mut normal_sum = sum.w;
+        let mut fsum = sum.truncate();
+        for &k in other {
+            let load = load(k as usize);
+            fsum -= load.force.truncate();
+            normal_sum += load.force.w;
+            if K::HAS_TANGENTIAL {
+                tsum += lever(load.torque_arm);
+            }
+        }
+        if R::PAIR_TORQUE {
+            let rolling = |k: usize| {
+                view.rolling
+                    .get(view.at(k))
+                    .map_or(Vec3::ZERO, |q| q.truncate())
+            };
+            for k in own {
+                tsum += rolling(k);
+            }
+            for &k in other {
+                tsum -= rolling(k as usize);
+            }
+        }
+        // Own-spin models scale with the sum of the normal forces: one evaluation per particle
+        // instead of one per contact.
+        let rolling = if R::SPIN_CAP {
+            self.kernels
+                .pair_rolling
+                .own_spin_magnitude(&RollingContact {
+                    normal: Vec3::ZERO,
+                    relative_spin: Vec3::ZERO,
+                    normal_force: normal_sum,
+                    effective_radius: radius,
+                    radius,
+                    inverse_inertia: 0.0,
+                    dt: 0.0,
+                })
+        } else {
+            0.0
+        };
+        (fsum.extend(0.0), tsum.extend(rolling))
+    }
 }
 
 /// How many candidate pairs ahead the pair loop prefetches the position of particle j (some
