@@ -1,12 +1,11 @@
 //! The per-particle sums of the contact set (`compute_pair_loads`: the pairs' records, then their
-//! sums, tile by tile of slots, in a band per task on several threads, and last the particles
-//! with a pair in an earlier band): each particle's force and torque are the sums of its pairs'
-//! records, whatever the split of the loops into tasks, bands and tiles (one band on one
-//! thread, two to eight on 2, 3 and 8 threads here).
+//! sums; on one thread tile by tile of slots, and last the particles with a pair in a later
+//! tile): each particle's force and torque are the sums of its pairs' records, whatever the
+//! split of the loops into tasks and tiles (tiles on one thread, two whole loops on 2, 3 and 8
+//! threads here).
 //!
 //! Every record and every load is set to NaN before the system runs, so a record left
-//! unwritten, a record summed before its tile computed it, or a particle left unsummed (such as
-//! one whose pair lies in an earlier band) shows. The scene is 10 000 spheres of
+//! unwritten, a record summed before its tile computed it, or a particle left unsummed shows. The scene is 10 000 spheres of
 //! `configs/box/settling_10k.toml`, periodic in x and z (pairs across the periodic boundary lie
 //! far apart in slot order), fallen onto each other under 1000 m/s² for 1500 steps. The contact
 //! set is then run again on that state in pools of 1 to 8 threads, from the same history, and

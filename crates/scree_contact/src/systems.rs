@@ -30,17 +30,11 @@ const PAIRS_PER_TASK: usize = 1024;
 /// The pair loop tests this many candidates at a time before it evaluates the touching ones (a
 /// block's indices fit in `u16`, and its pairs' particles are still in the L1 cache then).
 const PAIR_BLOCK: usize = 256;
-/// Slots per tile of the contact set (see [`compute_pair_loads`]): where the records of the
-/// whole list outgrow the caches (the 1 mm drum's 22 MB), the sums of a tile read them while
+/// Slots per tile of the contact set on one thread (see [`compute_pair_loads`]): where the
+/// records of the whole list outgrow the caches (the 1 mm drum's 22 MB), the sums of a tile read them while
 /// they are still in L2, some 8192 · 1.9 touching pairs · 64 B = 1 MB (the base drum's 6832
 /// spheres are one tile).
 const TILE_SLOTS: usize = 8192;
-/// Slots per band of the contact set on a pool of several threads (see [`compute_pair_loads`]):
-/// the particles of a band with a pair in an earlier band's rows, some plane of cells' worth
-/// (up to about 3600 slots in the 1 mm drum), are summed in a second loop, from records no
-/// longer in the cache; bands of this size keep them near a tenth of the particles, and the 1 mm
-/// drum's 184,608 spheres make six bands, three per thread on two.
-const BAND_SLOTS: usize = 32768;
 /// The gather runs as one task below this many particles.
 const PARALLEL_PARTICLES: usize = 4096;
 /// The wall loop runs as one task below this many particles near a wall (about 0.1 ms of work
@@ -236,17 +230,18 @@ pub fn permute_wall_history<K: PairKernel>(
 /// Computes the record of every candidate pair with the law's kernel (and its rolling torque,
 /// for pair-torque models) and sums the records per particle into [`Loads`] (overwriting them).
 ///
-/// A list of one tile ([`TILE_SLOTS`] slots or fewer) is two parallel loops: over the pairs, in
-/// tasks of [`items_per_task`] pairs, then over the particles. A larger one is cut into bands
-/// of slots (one per pool of one thread, else some [`BAND_SLOTS`] each), one task each, which
-/// go tile by tile: the pairs of the tile's rows, then the sums of the tile's particles. A
-/// particle's pairs lie in its own row and in rows of smaller slots (pairs are oriented from
-/// the smaller slot), so all of them are computed when its tile is summed, and the records the
-/// sums read were written moments before, still in the cache; the few particles with a pair in
-/// a row of an earlier band (or, in a list saved oriented by stable id, of a later tile) are
-/// summed in a second loop, once every band is done. A record does
-/// not depend on its task or its SIMD lane (each lane is computed on its own), and each particle
-/// adds its records in a fixed order, so the loads do not depend on the thread count.
+/// On a pool of several threads, or for a list of one tile ([`TILE_SLOTS`] slots or fewer),
+/// these are two parallel loops: over the pairs, in tasks of [`items_per_task`] pairs, then over
+/// the particles. On one thread a larger list goes tile by tile: the pairs of the tile's rows,
+/// then the sums of the tile's particles. A particle's pairs lie in its own row and in rows of
+/// smaller slots (pairs are oriented from the smaller slot), so all of them are computed when
+/// its tile is summed, and the records the sums read were written moments before, still in the
+/// cache. (On several threads, a wait for the slowest task at each tile's end, or bands of
+/// tiles one task each, cost what the cache saves: `docs/performance.md`.) A list saved while
+/// pairs were oriented by stable id may have a particle's pairs in later rows until its first
+/// rebuild; such a particle is summed after the last tile. A record does not depend on its task
+/// or its SIMD lane (each lane is computed on its own), and each particle adds its records in a
+/// fixed order, so the loads do not depend on the thread count.
 pub fn compute_pair_loads<K: PairKernel, R: RollingResistance>(
     particles: Res<Particles>,
     list: Res<NeighborList>,
@@ -280,37 +275,12 @@ pub fn compute_pair_loads<K: PairKernel, R: RollingResistance>(
         // prefetches it.
         far: 3 * std::mem::size_of_val(&particles.position[..]) > PREFETCH_ABOVE_BYTES,
     };
-    if slots <= TILE_SLOTS {
+    if slots <= TILE_SLOTS || rayon::current_num_threads() > 1 {
         pass.pair_forces(&mut pairs, &mut history.history);
-        pass.sum_all(&RecordView::whole(&pairs), &mut loads);
-        return;
-    }
-    let band = items_per_task(slots, 0, BAND_SLOTS);
-    let Loads { force, torque } = &mut *loads;
-    let PairLoads {
-        load,
-        rolling,
-        record,
-    } = &mut *pairs;
-    let rolling = if rolling.is_empty() {
-        &mut rolling[..]
+        pass.sum_all(&pairs, &mut loads);
     } else {
-        &mut rolling[..n]
-    };
-    pass.bands(
-        Band {
-            slots: 0..slots,
-            first_pair: 0,
-            load: &mut load[..n],
-            record,
-            history: &mut history.history,
-            rolling,
-            force,
-            torque,
-        },
-        band,
-    );
-    pass.sum_left_by_bands(&RecordView::whole(&pairs), band, &mut loads);
+        pass.tiles(&mut pairs, &mut history.history, &mut loads);
+    }
 }
 
 /// What the contact set's loops share: the kernels, the particles, the list, the time step, s,
@@ -323,103 +293,14 @@ struct ContactPass<'a, K: PairKernel, R: RollingResistance> {
     far: bool,
 }
 
-/// A band of slots and its share of the outputs: the records, record indices, histories and
-/// rolling torques of its rows (the pairs from `first_pair` on), and the loads of its particles.
-struct Band<'a, K: PairKernel> {
-    slots: std::ops::Range<usize>,
-    first_pair: usize,
-    load: &'a mut [PairLoad],
-    record: &'a mut [u32],
-    history: &'a mut [K::History],
-    /// Empty unless the rolling model gives pair torques.
-    rolling: &'a mut [Vec4],
-    force: &'a mut [Vec4],
-    torque: &'a mut [Vec4],
-}
-
-impl<'a, K: PairKernel> Band<'a, K> {
-    /// The band cut before slot `at`, whose row starts at pair `pair`.
-    fn split(self, at: usize, pair: usize) -> (Self, Self) {
-        let (p, s) = (pair - self.first_pair, at - self.slots.start);
-        let (load, load_after) = self.load.split_at_mut(p);
-        let (record, record_after) = self.record.split_at_mut(p);
-        let (history, history_after) = self.history.split_at_mut(p);
-        let (rolling, rolling_after) = if self.rolling.is_empty() {
-            (&mut [][..], self.rolling)
-        } else {
-            self.rolling.split_at_mut(p)
-        };
-        let (force, force_after) = self.force.split_at_mut(s);
-        let (torque, torque_after) = self.torque.split_at_mut(s);
-        (
-            Band {
-                slots: self.slots.start..at,
-                first_pair: self.first_pair,
-                load,
-                record,
-                history,
-                rolling,
-                force,
-                torque,
-            },
-            Band {
-                slots: at..self.slots.end,
-                first_pair: pair,
-                load: load_after,
-                record: record_after,
-                history: history_after,
-                rolling: rolling_after,
-                force: force_after,
-                torque: torque_after,
-            },
-        )
-    }
-}
-
-/// Records to sum: those of the list's pairs from `first` on that `load` holds, the others
-/// read as the zero record.
-struct RecordView<'a> {
-    first: usize,
-    load: &'a [PairLoad],
-    record: &'a [u32],
-    rolling: &'a [Vec4],
-}
-
-impl<'a> RecordView<'a> {
-    /// Every record, the zero record included.
-    fn whole(pairs: &'a PairLoads) -> Self {
-        Self {
-            first: 0,
-            load: &pairs.load,
-            record: &pairs.record,
-            rolling: &pairs.rolling,
-        }
-    }
-
-    /// Where pair `k`'s record is in the view's arrays.
-    #[inline(always)]
-    fn at(&self, k: usize) -> usize {
-        self.record[k - self.first] as usize - self.first
-    }
-}
-
-/// Whether the pairs where particle `s` is j all lie in the rows `rows` (those a band has computed
-/// when it sums `s`'s tile). In a list oriented by slot they lie in rows before `s`'s, so only
-/// the first few particles of a band reach before its rows; a list saved oriented otherwise
-/// (by stable id, until its first rebuild) may reach after them too.
+/// Whether the pairs where particle `s` is j all lie before pair `end` (in rows computed when
+/// the tile of `s` is summed, those up to the tile's end): in a list oriented by slot they lie in
+/// rows of smaller slots.
 #[inline(always)]
-fn pairs_as_j_within(l: &NeighborList, s: usize, rows: std::ops::Range<usize>) -> bool {
-    let group = &l.as_j_pairs[l.as_j_start[s] as usize..l.as_j_start[s + 1] as usize];
-    // Increasing within a particle's group: the first and the last bound them.
-    match (group.first(), group.last()) {
-        (Some(&a), Some(&b)) => rows.contains(&(a as usize)) && rows.contains(&(b as usize)),
-        _ => true,
-    }
-}
-
-/// The end of the tile of slot `s` in the band of slots `band`.
-fn tile_end(band: std::ops::Range<usize>, s: usize) -> usize {
-    (band.start + ((s - band.start) / TILE_SLOTS + 1) * TILE_SLOTS).min(band.end)
+fn pairs_as_j_before(l: &NeighborList, s: usize, end: usize) -> bool {
+    let (a, b) = (l.as_j_start[s] as usize, l.as_j_start[s + 1] as usize);
+    // Increasing within a particle's group: the last is the latest.
+    a == b || (l.as_j_pairs[b - 1] as usize) < end
 }
 
 impl<K: PairKernel, R: RollingResistance> ContactPass<'_, K, R> {
@@ -458,60 +339,40 @@ impl<K: PairKernel, R: RollingResistance> ContactPass<'_, K, R> {
             });
     }
 
-    /// Runs `band` (its whole range of slots) as bands of `size` slots, in parallel.
-    fn bands(&self, band: Band<'_, K>, size: usize) {
-        let count = band.slots.len().div_ceil(size);
-        if count <= 1 {
-            self.band(band);
-            return;
-        }
-        let at = band.slots.start + count / 2 * size;
-        let (before, after) = band.split(at, self.l.row_start[at] as usize);
-        rayon::join(|| self.bands(before, size), || self.bands(after, size));
-    }
-
-    /// Runs one band, tile by tile: the records of the tile's rows, then the sums of the tile's
-    /// particles, but those with a pair in rows the band has not computed yet (of an earlier
-    /// band, or of a later tile in a list not oriented by slot).
-    fn band(&self, band: Band<'_, K>) {
-        let Band {
-            slots,
-            first_pair,
-            load,
-            record,
-            history,
-            rolling,
-            force,
-            torque,
-        } = band;
-        for tile_start in slots.clone().step_by(TILE_SLOTS) {
-            let tile = tile_start..tile_end(slots.clone(), tile_start);
-            let rows = self.l.row_start[tile.start] as usize - first_pair
-                ..self.l.row_start[tile.end] as usize - first_pair;
+    /// Computes the records and sums them tile by tile, on one thread; then sums the particles
+    /// with a pair in a later tile (in a list not oriented by slot).
+    fn tiles(&self, pairs: &mut PairLoads, history: &mut [K::History], loads: &mut Loads) {
+        let (l, slots) = (self.l, loads.force.len());
+        let tile_end = |s: usize| ((s / TILE_SLOTS + 1) * TILE_SLOTS).min(slots);
+        for first in (0..slots).step_by(TILE_SLOTS) {
+            let tile = first..tile_end(first);
+            let rows = l.row_start[tile.start] as usize..l.row_start[tile.end] as usize;
+            let PairLoads {
+                load,
+                rolling,
+                record,
+            } = &mut *pairs;
             TaskLoads::<K> {
-                first: first_pair + rows.start,
+                first: rows.start,
                 load: &mut load[rows.clone()],
                 record: &mut record[rows.clone()],
                 history: &mut history[rows.clone()],
                 rolling: (!rolling.is_empty()).then(|| &mut rolling[rows.clone()]),
             }
             .compute(self);
-            let view = RecordView {
-                first: first_pair,
-                load,
-                record,
-                rolling,
-            };
-            let computed = first_pair..self.l.row_start[tile.end] as usize;
-            for s in tile.filter(|&s| pairs_as_j_within(self.l, s, computed.clone())) {
-                let at = s - slots.start;
-                (force[at], torque[at]) = self.sum(&view, s);
+            for s in tile.filter(|&s| pairs_as_j_before(l, s, rows.end)) {
+                (loads.force[s], loads.torque[s]) = self.sum(pairs, s);
+            }
+        }
+        for s in 0..slots {
+            if !pairs_as_j_before(l, s, l.row_start[tile_end(s)] as usize) {
+                (loads.force[s], loads.torque[s]) = self.sum(pairs, s);
             }
         }
     }
 
     /// Sums the records of every particle, in parallel over particles.
-    fn sum_all(&self, view: &RecordView<'_>, loads: &mut Loads) {
+    fn sum_all(&self, pairs: &PairLoads, loads: &mut Loads) {
         let task = items_per_task(loads.force.len(), PARALLEL_PARTICLES, PARTICLES_PER_TASK);
         let Loads { force, torque } = loads;
         force
@@ -521,29 +382,7 @@ impl<K: PairKernel, R: RollingResistance> ContactPass<'_, K, R> {
             .with_max_len(1)
             .for_each(|(c, (force, torque))| {
                 for (s, (f, t)) in (c * task..).zip(force.iter_mut().zip(torque.iter_mut())) {
-                    (*f, *t) = self.sum(view, s);
-                }
-            });
-    }
-
-    /// Sums the records of the particles that [`ContactPass::band`] left, in parallel over the
-    /// bands of `size` slots.
-    fn sum_left_by_bands(&self, view: &RecordView<'_>, size: usize, loads: &mut Loads) {
-        let slots = loads.force.len();
-        let Loads { force, torque } = loads;
-        force
-            .par_chunks_mut(size)
-            .zip(torque.par_chunks_mut(size))
-            .enumerate()
-            .with_max_len(1)
-            .for_each(|(b, (force, torque))| {
-                let band = b * size..(b * size + size).min(slots);
-                let first_pair = self.l.row_start[band.start] as usize;
-                for (s, (f, t)) in (band.start..).zip(force.iter_mut().zip(torque.iter_mut())) {
-                    let end = self.l.row_start[tile_end(band.clone(), s)] as usize;
-                    if !pairs_as_j_within(self.l, s, first_pair..end) {
-                        (*f, *t) = self.sum(view, s);
-                    }
+                    (*f, *t) = self.sum(pairs, s);
                 }
             });
     }
@@ -824,13 +663,9 @@ impl PairLanes {
 
 impl<K: PairKernel, R: RollingResistance> ContactPass<'_, K, R> {
     /// The force and torque on particle `s` (the rolling model's own-spin magnitude in the
-    /// torque's w), the sums of its records in `view`: its own pairs, then those where it is j.
+    /// torque's w), the sums of its records: its own pairs, then those where it is j.
     #[inline(always)]
-    fn sum(&self, view: &RecordView<'_>, s: usize) -> (Vec4, Vec4) {
-        const ZERO: PairLoad = PairLoad {
-            force: Vec4::ZERO,
-            torque_arm: Vec4::ZERO,
-        };
+    fn sum(&self, pairs: &PairLoads, s: usize) -> (Vec4, Vec4) {
         let l = self.l;
         let own = l.row_start[s] as usize..l.row_start[s + 1] as usize;
         let as_j = l.as_j_start[s] as usize..l.as_j_start[s + 1] as usize;
@@ -838,7 +673,7 @@ impl<K: PairKernel, R: RollingResistance> ContactPass<'_, K, R> {
         // slots (pairs are oriented from the smaller slot), read as own rows a little earlier
         // and still in the cache.
         let other = &l.as_j_pairs[as_j];
-        let load = |k: usize| view.load.get(view.at(k)).unwrap_or(&ZERO);
+        let load = |k: usize| &pairs.load[pairs.record[k] as usize];
         // One pass over each side: the force and the torque arm share a cache line.
         let radius = self.p.position[s].w;
         let lever = |q: Vec4| (radius - q.w) * q.truncate();
@@ -861,11 +696,7 @@ impl<K: PairKernel, R: RollingResistance> ContactPass<'_, K, R> {
             }
         }
         if R::PAIR_TORQUE {
-            let rolling = |k: usize| {
-                view.rolling
-                    .get(view.at(k))
-                    .map_or(Vec3::ZERO, |q| q.truncate())
-            };
+            let rolling = |k: usize| pairs.rolling[pairs.record[k] as usize].truncate();
             for k in own {
                 tsum += rolling(k);
             }
