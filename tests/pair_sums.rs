@@ -5,17 +5,18 @@
 //! threads here).
 //!
 //! Every record and every load is set to NaN before the system runs, so a record left
-//! unwritten, a record summed before its tile computed it, or a particle left unsummed shows. The scene is 10 000 spheres of
-//! `configs/box/settling_10k.toml`, periodic in x and z (pairs across the periodic boundary lie
-//! far apart in slot order), fallen onto each other under 1000 m/s² for 1500 steps. The contact
-//! set is then run again on that state in pools of 1 to 8 threads, from the same history, and
-//! each particle's loads must be (a) bitwise the same on every thread count and (b) the sums of
-//! the records, added here pair by pair (the gather adds them particle by particle), to
-//! round-off (1e-12 of the sum of the magnitudes); (c) each touching pair, by its geometry
-//! computed here, has a record of its own, and each pair apart reads a zero record. Both rolling models are covered: Zhou's
-//! own-spin torque (sums of normal forces) and the Hertz–Mindlin law's relative-spin torque (a
-//! rolling record per pair). A bed of 30 000 spheres takes the pair and wall loops' prefetching
-//! paths, where particle data outgrow a core's cache.
+//! unwritten, a record summed before its tile computed it, or a particle left unsummed shows.
+//! The scene is 10 000 spheres of `configs/box/settling_10k.toml`, periodic in x and z (pairs
+//! across the periodic boundary lie far apart in slot order), fallen onto each other under
+//! 1000 m/s² for 1500 steps. The contact set is then run again on that state in pools of 1 to 8
+//! threads, from the same history, and each particle's loads must be (a) bitwise the same on
+//! every thread count and (b) the sums of the records, added here pair by pair (the system adds
+//! them particle by particle), to round-off (1e-12 of the sum of the magnitudes); (c) each
+//! touching pair, by its geometry computed here, has a record of its own, and each pair apart
+//! reads a zero record. Both rolling models are covered: Zhou's own-spin torque (sums of normal
+//! forces) and the Hertz–Mindlin law's relative-spin torque (a rolling record per pair). A bed
+//! of 30 000 spheres takes the pair and wall loops' prefetching paths, where particle data
+//! outgrow a core's cache.
 
 use bevy_ecs::system::RunSystemOnce;
 use scree_broadphase::NeighborList;

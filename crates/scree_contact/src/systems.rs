@@ -1,9 +1,9 @@
 //! The monomorphised systems of the contact and wall sets.
 //!
 //! Particle–particle contacts are computed per candidate pair in parallel into [`PairLoads`],
-//! then gathered per particle in a fixed order, tile by tile of slots ([`compute_pair_loads`]):
-//! no atomics and no order-dependent sums, so results are bitwise identical whatever the thread
-//! count.
+//! then gathered per particle in a fixed order ([`compute_pair_loads`]; on one thread, tile by
+//! tile of slots): no atomics and no order-dependent sums, so results are bitwise identical
+//! whatever the thread count.
 
 use bevy_ecs::prelude::*;
 use rayon::iter::Either;
@@ -31,16 +31,18 @@ const PAIRS_PER_TASK: usize = 1024;
 /// block's indices fit in `u16`, and its pairs' particles are still in the L1 cache then).
 const PAIR_BLOCK: usize = 256;
 /// Slots per tile of the contact set on one thread (see [`compute_pair_loads`]): where the
-/// records of the whole list outgrow the caches (the 1 mm drum's 22 MB), the sums of a tile read them while
-/// they are still in L2, some 8192 · 1.9 touching pairs · 64 B = 1 MB (the base drum's 6832
-/// spheres are one tile).
+/// records of the whole list outgrow the caches (the 1 mm drum's 22 MB), the sums of a tile
+/// read them while they are still in L2, some 8192 · 1.9 touching pairs · 64 B = 1 MB (the
+/// base drum's 6832 spheres are one tile).
 const TILE_SLOTS: usize = 8192;
-/// The gather runs as one task below this many particles.
+/// The particle loop of the contact set (the sums of the records) runs as one task below this
+/// many particles.
 const PARALLEL_PARTICLES: usize = 4096;
 /// The wall loop runs as one task below this many particles near a wall (about 0.1 ms of work
 /// on one core, a contact or two each).
 const PARALLEL_WALL_PARTICLES: usize = 1024;
-/// The most particles per rayon task of a parallel gather or wall loop.
+/// The most particles per rayon task of a parallel particle loop of the contact set, or of the
+/// wall loop.
 const PARTICLES_PER_TASK: usize = 512;
 
 /// The particle–particle kernel of the installed law and its rolling resistance.
@@ -104,8 +106,8 @@ pub struct PairLoad {
 /// Per-pair results of the contact loop: the records of the touching pairs, and for every pair
 /// of the [`NeighborList`] where its record is ([`PairLoads::of`]).
 ///
-/// Only touching pairs get a record: each task of the pair loop packs those of its pairs, in
-/// pair order, from the task's first pair index on, and the pairs apart point at one zero record
+/// Only touching pairs get a record: each task (or tile) of the pair loop packs those of its
+/// pairs, in pair order, from its first pair index on, and the pairs apart point at one zero record
 /// after all the others. In a dense bed about half the candidates are apart; a four-byte index
 /// each is what the loop then writes for them, instead of a 64-byte record of zeros.
 #[derive(Resource, Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
@@ -271,9 +273,8 @@ pub fn compute_pair_loads<K: PairKernel, R: RollingResistance>(
         l: &list,
         dt: clock.dt,
         // Particle j of a pair lies up to a slab of cells away in the storage: where the
-        // particle data (positions and velocities) outgrow a core's cache, the pair loop
-        // prefetches it.
-        far: 3 * std::mem::size_of_val(&particles.position[..]) > PREFETCH_ABOVE_BYTES,
+        // particle data outgrow a core's cache, the pair loop prefetches it.
+        far: outgrows_the_cache(&particles),
     };
     if slots <= TILE_SLOTS || rayon::current_num_threads() > 1 {
         pass.pair_forces(&mut pairs, &mut history.history);
@@ -295,12 +296,13 @@ struct ContactPass<'a, K: PairKernel, R: RollingResistance> {
 
 /// Whether the pairs where particle `s` is j all lie before pair `end` (in rows computed when
 /// the tile of `s` is summed, those up to the tile's end): in a list oriented by slot they lie in
-/// rows of smaller slots.
+/// rows of smaller slots. Each is tested (a particle has a few), so that no order of the
+/// transposed index, even in a damaged checkpoint, has a particle summed from records not yet
+/// computed.
 #[inline(always)]
 fn pairs_as_j_before(l: &NeighborList, s: usize, end: usize) -> bool {
-    let (a, b) = (l.as_j_start[s] as usize, l.as_j_start[s + 1] as usize);
-    // Increasing within a particle's group: the last is the latest.
-    a == b || (l.as_j_pairs[b - 1] as usize) < end
+    let group = l.as_j_start[s] as usize..l.as_j_start[s + 1] as usize;
+    l.as_j_pairs[group].iter().all(|&k| (k as usize) < end)
 }
 
 impl<K: PairKernel, R: RollingResistance> ContactPass<'_, K, R> {
@@ -733,6 +735,12 @@ const PAIR_PREFETCH: usize = 16;
 /// nanoseconds of work ahead: a wall contact or two each).
 const WALL_PREFETCH: usize = 4;
 
+/// Whether the particles' positions and velocities take more than [`PREFETCH_ABOVE_BYTES`],
+/// where the pair and wall loops prefetch what they read scattered.
+fn outgrows_the_cache(p: &Particles) -> bool {
+    3 * std::mem::size_of_val(&p.position[..]) > PREFETCH_ABOVE_BYTES
+}
+
 /// The pair and wall loops prefetch the particle data they read scattered (positions and
 /// velocities of particle j; the data of the particles near a wall) only when the particles'
 /// positions and velocities take more than this, bytes (a core's L2 cache or two). Below it
@@ -780,7 +788,7 @@ pub fn compute_wall_forces<K: PairKernel, R: RollingResistance>(
         n * nw,
         "update_wall_neighbors sizes the wall history"
     );
-    let far = 3 * std::mem::size_of_val(&p.position[..]) > PREFETCH_ABOVE_BYTES;
+    let far = outgrows_the_cache(p);
     let Loads { force, torque } = &mut *loads;
     force
         .par_chunks_mut(task)
